@@ -118,6 +118,24 @@ inline void corotationalHourglassRate(const double qEnd[3][3], const double qSta
   }
 }
 
+/// Objective rate of H over the step from the stencil's own rigid spin ω_s (HourglassMomentFree::
+/// spin): g = q (Ḣ − ω_s × H_mid), components in the stress point's end frame q (rows e1, e2, e3).
+/// Why not the frame's spin (corotationalHourglassRate): the resultants F live in the frame, but
+/// the moment-free correction cancels the torque H × F for the stencil's spin, so the forces'
+/// power is F·(Ḣ − ω_s × H). With g defined with the same ω_s the stored energy Σ q_c²/(2 k_c)
+/// changes by exactly that power (elastic increments, trapezoid rule), whatever the frame does;
+/// with the frame's spin the difference (H × F)·(ω_s − ω_frame) is energy made from nothing
+/// wherever a crushed or torn stencil (H ≠ 0) turns otherwise than its stress point's frame
+/// (in-plane shear alone does: the frame follows ∂x/∂ξ, the stencil the mean spin). It created
+/// 10⁸ J in the full warship (docs/ship-models.md). Rigid motion: Ḣ = ω × H, ω_s = ω, g = 0.
+inline void stencilHourglassRate(const double q[3][3], const double Hv[3], const double Hmid[3],
+                                 const double w[3], double g[3]) {
+  const double r[3] = {Hv[0] - (w[1] * Hmid[2] - w[2] * Hmid[1]),
+                       Hv[1] - (w[2] * Hmid[0] - w[0] * Hmid[2]),
+                       Hv[2] - (w[0] * Hmid[1] - w[1] * Hmid[0])};
+  for (int c = 0; c < 3; ++c) g[c] = q[c][0] * r[0] + q[c][1] * r[1] + q[c][2] * r[2];
+}
+
 /// Moment-free hourglass forces. The force system f_I = γ_I F of a hourglass resultant F (global
 /// force per unit γ) has no net force (Σ γ_I = 0) but a net moment Σ (x_I − x̄) × γ_I F = H × F,
 /// H = Σ γ_I x_I, which vanishes only while the stencil's deformation is linear (H = 0, or H ∥ F
@@ -153,10 +171,8 @@ struct HourglassMomentFree {
       for (int b = 0; b < 3; ++b) J[a][b] = (a == b ? tr : 0.0) - S[a][b];
     return true;
   }
-  /// α = J⁻¹ (H × F); false (α = 0) for a degenerate (collinear) stencil.
-  bool alpha(const double H[3], const double F[3], double a[3]) const {
-    const double m[3] = {H[1] * F[2] - H[2] * F[1], H[2] * F[0] - H[0] * F[2],
-                         H[0] * F[1] - H[1] * F[0]};
+  /// a = J⁻¹ m; false (a = 0) for a degenerate (collinear) stencil.
+  bool solve(const double m[3], double a[3]) const {
     const double c00 = J[1][1] * J[2][2] - J[1][2] * J[2][1];
     const double c01 = J[1][2] * J[2][0] - J[1][0] * J[2][2];
     const double c02 = J[1][0] * J[2][1] - J[1][1] * J[2][0];
@@ -171,6 +187,28 @@ struct HourglassMomentFree {
     for (int r = 0; r < 3; ++r)
       a[r] = (inv[r][0] * m[0] + inv[r][1] * m[1] + inv[r][2] * m[2]) / det;
     return true;
+  }
+  /// α = J⁻¹ (H × F); false (α = 0) for a degenerate (collinear) stencil.
+  bool alpha(const double H[3], const double F[3], double a[3]) const {
+    const double m[3] = {H[1] * F[2] - H[2] * F[1], H[2] * F[0] - H[0] * F[2],
+                         H[0] * F[1] - H[1] * F[0]};
+    return solve(m, a);
+  }
+  /// The stencil's rigid spin ω_s = J⁻¹ Σ d_I × v_I (the least-squares rigid rotation of its
+  /// points x_I with velocities v_I; exact for a rigid motion). The moment-free correction's power
+  /// is −(H × F)·ω_s, so the corotational rate of H must use this spin, not the stress point's
+  /// frame: stencilHourglassRate. False (ω_s = 0) for a degenerate stencil.
+  bool spin(const double* X, const double* V, const int* particles, int n, double w[3]) const {
+    double L[3] = {0, 0, 0};
+    for (int i = 0; i < n; ++i) {
+      const double* x = &X[3 * particles[i]];
+      const double* v = &V[3 * particles[i]];
+      const double d[3] = {x[0] - centre[0], x[1] - centre[1], x[2] - centre[2]};
+      L[0] += d[1] * v[2] - d[2] * v[1];
+      L[1] += d[2] * v[0] - d[0] * v[2];
+      L[2] += d[0] * v[1] - d[1] * v[0];
+    }
+    return solve(L, w);
   }
   /// The correction force −α × (x − x̄) at a stencil point x.
   void force(const double a[3], const double x[3], double f[3]) const {

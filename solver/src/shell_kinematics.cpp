@@ -106,28 +106,18 @@ inline double hourglassResultants(bool linear, const double k[3], const double k
 }
 
 /// Work over the step of the moment-free correction (HourglassMomentFree) of the hourglass
-/// forces: −α_mid · Σ d_I × v_I Δt, α_mid from the mean of the old and new resultants (end
-/// frame) and the mid-step H: the trapezoid rule the resultants' own work uses.
-inline double momentFreeWork(const HourglassMomentFree& mf, const double H[3], const double Hv[3],
-                             const double hqOld[3], const double q[3][3], const double fl[3],
-                             double dt, const double* X, const double* V, const int* particles,
-                             int count) {
-  double Fmid[3], Hmid[3], a[3];
-  for (int d = 0; d < 3; ++d) {
-    Fmid[d] = 0.5 * (fl[d] + hqOld[0] * q[0][d] + hqOld[1] * q[1][d] + hqOld[2] * q[2][d]);
-    Hmid[d] = H[d] - 0.5 * dt * Hv[d];
-  }
-  if (!mf.alpha(Hmid, Fmid, a)) return 0.0;
-  double L[3] = {0, 0, 0};  // Σ d_I × v_I
-  for (int i = 0; i < count; ++i) {
-    const double* x = &X[3 * particles[i]];
-    const double* v = &V[3 * particles[i]];
-    const double dd[3] = {x[0] - mf.centre[0], x[1] - mf.centre[1], x[2] - mf.centre[2]};
-    L[0] += dd[1] * v[2] - dd[2] * v[1];
-    L[1] += dd[2] * v[0] - dd[0] * v[2];
-    L[2] += dd[0] * v[1] - dd[1] * v[0];
-  }
-  return -(a[0] * L[0] + a[1] * L[1] + a[2] * L[2]) * dt;
+/// forces: −α_mid · Σ d_I × v_I Δt = −(H_mid × F_mid) · ω_s Δt (J symmetric, ω_s the stencil's
+/// spin), F_mid the mean of the old and new resultants (end frame): the trapezoid rule the
+/// resultants' own work uses. With g from stencilHourglassRate the two works add up to
+/// F_mid · g Δt, the stored energy's change.
+inline double momentFreeWork(const double Hmid[3], const double hqOld[3], const double q[3][3],
+                             const double fl[3], const double spin[3], double dt) {
+  double F[3];
+  for (int d = 0; d < 3; ++d)
+    F[d] = 0.5 * (fl[d] + hqOld[0] * q[0][d] + hqOld[1] * q[1][d] + hqOld[2] * q[2][d]);
+  const double m[3] = {Hmid[1] * F[2] - Hmid[2] * F[1], Hmid[2] * F[0] - Hmid[0] * F[2],
+                       Hmid[0] * F[1] - Hmid[1] * F[0]};
+  return -(m[0] * spin[0] + m[1] * spin[1] + m[2] * spin[2]) * dt;
 }
 
 }  // namespace
@@ -327,6 +317,28 @@ void ShellForces::tangents(const std::vector<double>& x, std::size_t s, double x
   }
 }
 
+double ShellForces::hourglassStoredEnergy(const ShellState& state) const {
+  if (hgBB_.empty() || state.hourglass.size() != kHourglassResultants * points_.size()) return 0.0;
+  double e = 0.0;
+  for (std::size_t s = 0; s < points_.size(); ++s) {
+    if (!(hgBB_[s] > 0.0)) continue;
+    const int b = table_.offset[s], end = table_.offset[s + 1];
+    double t = 0.0;
+    for (int j = b; j < end; ++j) t += model_.memberThickness[slotMember_[j]];
+    t /= (end - b);
+    const Material& mat = model_.materials[pointMaterial_[s]];
+    double k[3];
+    hourglassStiffness(hourglassQ_, mat.youngsModulus, mat.poissonRatio, mat.shearCorrection, t,
+                       points_.weight[s], hgBB_[s], k);
+    const double kk[kHourglassResultants] = {k[0], k[0], k[1], k[2], k[2]};
+    for (int c = 0; c < kHourglassResultants; ++c) {
+      const double r = state.hourglass[kHourglassResultants * s + c];
+      if (kk[c] > 0.0) e += 0.5 * r * r / kk[c];
+    }
+  }
+  return e;
+}
+
 ShellEnergyIncrement ShellForces::update(ShellState& state, double dt, std::vector<double>& force,
                                          std::vector<double>& moment) {
   if (state.hourglass.size() != kHourglassResultants * points_.size())
@@ -519,28 +531,44 @@ void ShellForces::evaluate(Mode mode, ShellState& state, double dt, std::vector<
     pointHourglass_[s] = 0.0;
     if (ok && !hgBB_.empty() && hgBB_[s] > 0.0) {
       // Hourglass control with the reproducing hourglass vector over all neighbours.
-      double t = 0.0, g[5] = {0, 0, 0, 0, 0}, H[3] = {0, 0, 0}, Hv[3] = {0, 0, 0};
+      double t = 0.0, H[3] = {0, 0, 0}, Hv[3] = {0, 0, 0}, Hw[3] = {0, 0, 0};
       for (int j = b; j < e; ++j) {
         const int I = table_.particle[j];
         t += model_.memberThickness[slotMember_[j]];
         for (int d = 0; d < 3; ++d) {
-          const double va = hgGamma_[j] * Vel[3 * I + d], wa = hgGamma_[j] * W[3 * I + d];
-          g[0] += qm[0][d] * va, g[1] += qm[1][d] * va, g[2] += qm[2][d] * va;
-          g[3] += qm[0][d] * wa, g[4] += qm[1][d] * wa;
           H[d] += hgGamma_[j] * X[3 * I + d];
-          Hv[d] += va;
+          Hv[d] += hgGamma_[j] * Vel[3 * I + d];
+          Hw[d] += hgGamma_[j] * W[3 * I + d];
         }
       }
       t /= (e - b);
-      // Update: the translational rates in the corotational (objective) form, the work with the
-      // rates the forces are conjugate to (hourglass.hpp, corotationalHourglassRate).
+      // Rates γ·v (membrane 1, 2, transverse) and γ·ω (in-plane 1, 2) in the end frame q, the
+      // frame the forces are applied in, so that the work below is their power.
+      double g[5];
+      for (int c = 0; c < 3; ++c) g[c] = q[c][0] * Hv[0] + q[c][1] * Hv[1] + q[c][2] * Hv[2];
+      for (int c = 0; c < 2; ++c) g[3 + c] = q[c][0] * Hw[0] + q[c][1] * Hw[1] + q[c][2] * Hw[2];
+      // Update: the translational rates in the objective form of the stencil's own spin
+      // (hourglass.hpp, stencilHourglassRate). The frame's spin (corotationalHourglassRate) only
+      // where the stencil has no spin of its own (collinear: no moment-free correction either).
       const double gPower[5] = {g[0], g[1], g[2], g[3], g[4]};
-      double q0[3][3], s1[3], s2[3];
-      for (int d = 0; d < 3; ++d) {
-        s1[d] = a1[d] - dt * va1[d];
-        s2[d] = a2[d] - dt * va2[d];
+      HourglassMomentFree mf;
+      double spin[3] = {0, 0, 0}, Hmid[3];
+      for (int d = 0; d < 3; ++d) Hmid[d] = H[d] - 0.5 * dt * Hv[d];
+      bool stencilSpin = false;
+      if (!linear) {
+        for (int j = b; j < e; ++j) mf.addPoint(&X[3 * table_.particle[j]]);
+        stencilSpin = mf.finish() && mf.spin(X, Vel, &table_.particle[b], e - b, spin);
       }
-      if (!linear && dt > 0.0 && frame(s1, s2, q0)) corotationalHourglassRate(q, q0, H, Hv, dt, g);
+      if (stencilSpin) {
+        stencilHourglassRate(q, Hv, Hmid, spin, g);
+      } else if (!linear && dt > 0.0) {
+        double q0[3][3], s1[3], s2[3];
+        for (int d = 0; d < 3; ++d) {
+          s1[d] = a1[d] - dt * va1[d];
+          s2[d] = a2[d] - dt * va2[d];
+        }
+        if (frame(s1, s2, q0)) corotationalHourglassRate(q, q0, H, Hv, dt, g);
+      }
       double k[3];
       hourglassStiffness(hourglassQ_, mat.youngsModulus, mat.poissonRatio, mat.shearCorrection, t,
                          ws, hgBB_[s], k);
@@ -554,13 +582,8 @@ void ShellForces::evaluate(Mode mode, ShellState& state, double dt, std::vector<
                                       q, fl, ml, gPower);
       // Moment-free forces (hourglass.hpp, HourglassMomentFree), in the update only: the linear
       // operator of the stable step acts about the reference, where H is 0 or nearly so.
-      HourglassMomentFree mf;
       double alpha[3] = {0, 0, 0};
-      if (!linear) {
-        for (int j = b; j < e; ++j) mf.addPoint(&X[3 * table_.particle[j]]);
-        if (mf.finish() && mf.alpha(H, fl, alpha))
-          hw += momentFreeWork(mf, H, Hv, hqOld, q, fl, dt, X, Vel, &table_.particle[b], e - b);
-      }
+      if (stencilSpin && mf.alpha(H, fl, alpha)) hw += momentFreeWork(Hmid, hqOld, q, fl, spin, dt);
       if (!linear) pointHourglass_[s] = hw;
       for (int j = b; j < e; ++j) {
         double* out = &buffer_[6 * j];
@@ -597,14 +620,37 @@ void ShellForces::evaluate(Mode mode, ShellState& state, double dt, std::vector<
                            area, bb, k);
         double kLoad[3] = {k[0], k[1], k[2]};
         if (hourglassTangent_) hgTangent.scale(kLoad);
-        // Hourglass rates γ·v (local membrane 1, 2, transverse) and γ·ω (local in-plane 1, 2).
-        double g[5] = {0, 0, 0, 0, 0};
+        // Hourglass rates γ·v (local membrane 1, 2, transverse) and γ·ω (local in-plane 1, 2),
+        // in the end frame q, the frame the forces are applied in (the work is their power).
+        double H[3] = {0, 0, 0}, Hv[3] = {0, 0, 0}, Hw[3] = {0, 0, 0};
+        int corner[4];
         for (int a = 0; a < 4; ++a) {
           const int I = table_.particle[cs[a]];
+          corner[a] = I;
           for (int d = 0; d < 3; ++d) {
-            const double va = gamma[a] * Vel[3 * I + d], wa = gamma[a] * W[3 * I + d];
-            g[0] += qm[0][d] * va, g[1] += qm[1][d] * va, g[2] += qm[2][d] * va;
-            g[3] += qm[0][d] * wa, g[4] += qm[1][d] * wa;
+            H[d] += gamma[a] * X[3 * I + d];
+            Hv[d] += gamma[a] * Vel[3 * I + d];
+            Hw[d] += gamma[a] * W[3 * I + d];
+          }
+        }
+        double g[5];
+        for (int c = 0; c < 3; ++c) g[c] = q[c][0] * Hv[0] + q[c][1] * Hv[1] + q[c][2] * Hv[2];
+        for (int c = 0; c < 2; ++c) g[3 + c] = q[c][0] * Hw[0] + q[c][1] * Hw[1] + q[c][2] * Hw[2];
+        // Moment-free forces (hourglass.hpp): here γ is orthogonal to the corners' in-plane
+        // coordinates, so H is the warp of the cell, and its moment with the membrane resultant;
+        // the translational rates then take the corners' own spin (stencilHourglassRate).
+        const double gPower[5] = {g[0], g[1], g[2], g[3], g[4]};
+        HourglassMomentFree mf;
+        double spin[3] = {0, 0, 0}, Hmid[3];
+        for (int d = 0; d < 3; ++d) Hmid[d] = H[d] - half * Hv[d];
+        bool stencilSpin = false;
+        if (!linear) {
+          for (int a = 0; a < 4; ++a) mf.addPoint(&X[3 * corner[a]]);
+          stencilSpin = mf.finish() && mf.spin(X, Vel, corner, 4, spin);
+          if (stencilSpin) {
+            double gt[3];
+            stencilHourglassRate(q, Hv, Hmid, spin, gt);
+            for (int c = 0; c < 3; ++c) g[c] = gt[c];
           }
         }
         // Corner force and moment at n+1 in the end-configuration frame.
@@ -613,25 +659,10 @@ void ShellForces::evaluate(Mode mode, ShellState& state, double dt, std::vector<
           for (int c = 0; c < 3; ++c) hqOld[c] = state.hourglass[kHourglassResultants * s + c];
         double hw = hourglassResultants(
             linear, k, kLoad, g, dt, linear ? nullptr : &state.hourglass[kHourglassResultants * s],
-            q, fl, ml);
-        // Moment-free forces (hourglass.hpp): here γ is orthogonal to the corners' in-plane
-        // coordinates, so H is the warp of the cell, and its moment with the membrane resultant.
-        HourglassMomentFree mf;
+            q, fl, ml, gPower);
         double alpha[3] = {0, 0, 0};
-        int corner[4];
-        if (!linear) {
-          double H[3] = {0, 0, 0}, Hv[3] = {0, 0, 0};
-          for (int a = 0; a < 4; ++a) {
-            corner[a] = table_.particle[cs[a]];
-            mf.addPoint(&X[3 * corner[a]]);
-            for (int d = 0; d < 3; ++d) {
-              H[d] += gamma[a] * X[3 * corner[a] + d];
-              Hv[d] += gamma[a] * Vel[3 * corner[a] + d];
-            }
-          }
-          if (mf.finish() && mf.alpha(H, fl, alpha))
-            hw += momentFreeWork(mf, H, Hv, hqOld, q, fl, dt, X, Vel, corner, 4);
-        }
+        if (stencilSpin && mf.alpha(H, fl, alpha))
+          hw += momentFreeWork(Hmid, hqOld, q, fl, spin, dt);
         if (!linear) pointHourglass_[s] = hw;
         for (int a = 0; a < 4; ++a) {
           double* out = &buffer_[6 * cs[a]];

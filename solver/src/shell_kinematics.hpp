@@ -80,6 +80,13 @@ class ShellForces {
   void applyStiffness(const std::vector<double>& du, const std::vector<double>& dtheta,
                       std::vector<double>& force, std::vector<double>& moment);
 
+  /// Energy stored in the hourglass resultants of state, Σ_s Σ_c q_c² / (2 k_c) with the elastic
+  /// stiffnesses k (hourglass.hpp) [J]; kReproducing only (its k is fixed at the reference; the
+  /// cell-corner k follows the current cell), 0 otherwise. The hourglass work of the steps less
+  /// this is what the tangent-scaled loading dissipated; it is never negative for a control that
+  /// makes no energy (test Hourglass.ElasticShearLoopOfACrumpledPlateClosesTheHourglassBalance).
+  double hourglassStoredEnergy(const ShellState& state) const;
+
   /// Mid-surface tangents x,ξ and x,η at stress point s for the positions x (3N).
   void tangents(const std::vector<double>& x, std::size_t s, double xxi[3], double xeta[3]) const;
 

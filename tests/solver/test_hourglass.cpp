@@ -732,3 +732,65 @@ TEST(Hourglass, ResultantsUnloadElasticallySoACycleNeverGivesBackMoreThanItTook)
 
 }  // namespace
 }  // namespace shiprk
+
+namespace shiprk {
+namespace {
+
+// The energy balance of the hourglass control (hourglass.hpp, stencilHourglassRate): an elastic
+// 7 × 7 plate is crumpled (checkerboard u and w: H ≠ 0, and membrane and transverse resultants of
+// different stiffness, so F is not parallel to H), then taken round a loop of large in-plane
+// shears (x by y, y by x, and both back). Under shear the stress point's frame follows ∂x/∂ξ
+// while the stencil turns with its mean spin, so the two spins differ. The forces' work (what the
+// energy balance of a run counts) must equal the energy the resultants store: elastic increments
+// dissipate nothing. With the frame's spin in the rate the difference (H × F)·(ω_s − ω_frame)
+// was energy made or lost with no cause (printed below; the full warship made 10⁸ J so).
+TEST(Hourglass, ElasticShearLoopOfACrumpledPlateClosesTheHourglassBalance) {
+  const double L = 1.0, h = 0.02;
+  const ParticleModel model = makePlateModel(7, 7, L, L, h, steel());
+  const StressPoints points = makeStressPoints(model);
+  const ShapeFunctionTable table = stressPointShapeFunctions(model, points, 2.0);
+  ShellForces forces(model, points, table, 3, kQ, HourglassVector::kReproducing,
+                     /*tangent*/ true);
+  const std::size_t n = model.numParticles();
+  ShellState state;
+  state.initialise(model, points.size(), 3);
+  std::vector<double> fint(3 * n), mint(3 * n);
+  const double dt = 1e-6;
+  const int steps = 200;
+  double work = 0.0;
+  // velocity field of one phase: crumple amplitude (u, w) and shear rates (∂vx/∂y, ∂vy/∂x)
+  auto phase = [&](double cu, double cw, double sxy, double syx) {
+    for (int s = 0; s < steps; ++s) {
+      for (std::size_t I = 0; I < n; ++I) {
+        const int i = static_cast<int>(I) % 7, j = static_cast<int>(I) / 7;
+        const double c = ((i + j) % 2 == 0) ? 1.0 : -1.0;
+        const double x = state.x[3 * I] - 0.5 * L, y = state.x[3 * I + 1] - 0.5 * L;
+        state.v[3 * I] = c * cu / (steps * dt) + sxy / (steps * dt) * y;
+        state.v[3 * I + 1] = syx / (steps * dt) * x;
+        state.v[3 * I + 2] = c * cw / (steps * dt);
+        for (int d = 0; d < 3; ++d) state.omega[3 * I + d] = 0.0;
+      }
+      advanceConfiguration(state, dt, forces.membershipParticle());
+      work += forces.update(state, dt, fint, mint).hourglassWork;
+    }
+  };
+  phase(2e-3, 20e-3, 0.0, 0.0);  // crumple: 2 mm of u, 20 mm of w
+  const double crumpled = forces.hourglassStoredEnergy(state);
+  const double crumpleWork = work;
+  phase(0.0, 0.0, 0.4, 0.0);  // shear strains of 0.4: the frame and the stencil turn apart
+  phase(0.0, 0.0, 0.0, 0.4);
+  phase(0.0, 0.0, -0.4, 0.0);
+  phase(0.0, 0.0, 0.0, -0.4);
+  const double stored = forces.hourglassStoredEnergy(state);
+  std::printf(
+      "crumple: work %.6e J, stored %.6e J; after the shear loop: work %.6e J, stored %.6e J "
+      "(work − stored: %.2e of the crumple work)\n",
+      crumpleWork, crumpled, work, stored, (work - stored) / crumpleWork);
+  ASSERT_GT(crumpleWork, 0.0);
+  EXPECT_NEAR(crumpled, crumpleWork, 1e-9 * crumpleWork);
+  EXPECT_GT(std::fabs(stored - crumpled), 1e-3 * crumpled);  // the loop did change the resultants
+  EXPECT_NEAR(work, stored, 1e-9 * crumpleWork);
+}
+
+}  // namespace
+}  // namespace shiprk
