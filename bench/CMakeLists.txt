@@ -14,3 +14,13 @@ foreach(src ${SHIPRK_BENCH_SOURCES})
     target_link_libraries(${name} PRIVATE benchmark::benchmark)
   endif()
 endforeach()
+
+# The benchmark command itself must keep working (README "Benchmarks"): a tiny run that prints
+# the table and the target lines. It measures nothing; the numbers are in docs/performance.md.
+if(TARGET shiprk_bench)
+  add_test(NAME Bench.TablePrintsRowsAndTargetLines
+           COMMAND shiprk_bench --sides 21,31 --threads 1,2 --steps 5 --no-vci
+           WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(Bench.TablePrintsRowsAndTargetLines PROPERTIES LABELS unit TIMEOUT 120
+                       PASS_REGULAR_EXPRESSION "target plate-plastic-\\*, 2 sizes: cost per particle-step")
+endif()

@@ -3,7 +3,7 @@
 //   build/bench/shiprk_bench [--quick] [--huge] [--cabin] [--warship] [--plate41 SIDE ...]
 //                            [--phases] [--threads LIST] [--steps N] [--no-plates]
 //                            [--sides 100,200,...] [--phases-only] [--vci-solver
-//                            twolevel|cg]
+//                            twolevel|cg] [--no-vci]
 //
 //   default      square plates (1 m, 10 mm, simply supported, 2 MPa step pressure) of 10 000,
 //                40 000 and 160 000 particles, elastic and plastic (normal_steel); estimated half
@@ -15,6 +15,9 @@
 //   --warship    the warship-class model (ship-models/warship/warship.yaml, 0.4 m)
 //   --plate41 S  time to solution: the seed's §4.1 plate, S × S particles, the full 5 ms
 //   --phases     the set-up split into its parts (stress points, shape functions, VCI, ...)
+//   --no-vci     plates without the integration correction (solver.integration_correction:
+//                false, as the warship scene runs): the same step cost, a set-up without the VCI
+//                solve, so that 160 000 and 640 000 particles fit in minutes
 //   --vci-solver the VCI system's solver in the phases: twolevel (the default, the two-grid
 //                preconditioned CG) or cg (the Jacobi-preconditioned CG of before); with
 //                --phases-only the plastic plates are skipped (their set-up is the elastic one)
@@ -88,7 +91,7 @@ std::size_t modelBytes(const shiprk::ParticleModel& m) {
   return s;
 }
 
-std::string plateScene(int side, const std::string& kind) {
+std::string plateScene(int side, const std::string& kind, bool vci) {
   const double length = 1.0, spacing = length / (side - 1);
   std::ostringstream s;
   s.precision(17);
@@ -100,7 +103,7 @@ std::string plateScene(int side, const std::string& kind) {
     << "resolution: {spacing: " << spacing << "}\n"
     << "boundary_conditions:\n  - {type: simply_supported, set: plate.edges}\n"
     << "loads:\n  - {type: pressure, magnitude: 2e6, curve: step, components: [plate]}\n"
-    << "solver: {end_time: 1.0}\n";
+    << "solver: {end_time: 1.0" << (vci ? "" : ", integration_correction: false") << "}\n";
   return s.str();
 }
 
@@ -206,7 +209,7 @@ void printPhases(const shiprk::Scene& scene, const shiprk::ParticleModel& model,
 }
 
 void header() {
-  std::printf("%-16s %9s %9s %2s %3s %5s %8s %8s %8s %8s %7s %9s %9s %6s %6s %s\n", "model",
+  std::printf("%-24s %9s %9s %2s %3s %5s %8s %8s %8s %8s %7s %9s %9s %6s %6s %s\n", "model",
               "particles", "stress_pt", "nz", "thr", "steps", "wall_s", "us/p/st", "setup_s",
               "peak_MB", "B/part", "dt_s", "dFE_s", "dt/FE", "yield%", "notes");
 }
@@ -215,7 +218,7 @@ void header() {
 
 int main(int argc, char** argv) {
   bool plates = true, quick = false, huge = false, cabin = false, warship = false, phases = false;
-  bool phasesOnly = false;
+  bool phasesOnly = false, plateVci = true;
   shiprk::VciSolver vciSolver = shiprk::VciSolver::kTwoLevel;
   std::vector<int> plate41, threadList = {1, 2}, sidesArg;
   int forcedSteps = 0;
@@ -255,13 +258,15 @@ int main(int argc, char** argv) {
       vciSolver = v == "cg" ? shiprk::VciSolver::kJacobiCG : shiprk::VciSolver::kTwoLevel;
     } else if (a == "--phases-only") {
       phases = phasesOnly = true;
+    } else if (a == "--no-vci") {
+      plateVci = false;
     } else if (a == "--no-plates") {
       plates = false;
     } else {
       std::fprintf(stderr,
                    "usage: shiprk_bench [--quick] [--huge] [--cabin] [--warship] [--plate41 "
                    "SIDE ...] [--phases] [--threads 1,2] [--steps N] [--no-plates] [--sides "
-                   "100,200] [--phases-only] [--vci-solver twolevel|cg]\n");
+                   "100,200] [--phases-only] [--vci-solver twolevel|cg] [--no-vci]\n");
       return 2;
     }
   }
@@ -277,8 +282,9 @@ int main(int argc, char** argv) {
   for (const int side : sides)
     for (const char* kind : {"elastic", "plastic"}) {
       if (phasesOnly && std::string(kind) == "plastic") continue;  // the same set-up
-      cases.push_back({"plate-" + std::string(kind) + "-" + std::to_string(side),
-                       shiprk::parseSceneText(plateScene(side, kind), "bench-plate.yaml"), 0});
+      cases.push_back(
+          {"plate-" + std::string(kind) + "-" + std::to_string(side) + (plateVci ? "" : "-novci"),
+           shiprk::parseSceneText(plateScene(side, kind, plateVci), "bench-plate.yaml"), 0});
     }
   if (cabin)
     cases.push_back({"cabin-10mm", shiprk::parseScene("ship-models/cabin/cabin-10mm.yaml"), 0});
@@ -290,6 +296,12 @@ int main(int argc, char** argv) {
               dir.c_str());
   header();
   int status = 0;
+  struct Done {
+    std::string name;
+    int threads;
+    double us, setup, bytes, speedup;
+  };
+  std::vector<Done> done;
   for (Case& c : cases) {
     try {
       const auto tm = Clock::now();
@@ -316,11 +328,13 @@ int main(int argc, char** argv) {
         const Row r = runOnce(c.scene, model, threads, steps, dt, dir.string());
         if (threads == threadList.front()) base = r.us;
         std::printf(
-            "%-16s %9zu %9zu %2d %3d %5ld %8.2f %8.3f %8.2f %8.0f %7.0f %9.3e %9.3e %6.2f "
+            "%-24s %9zu %9zu %2d %3d %5ld %8.2f %8.3f %8.2f %8.0f %7.0f %9.3e %9.3e %6.2f "
             "%6.1f",
             c.name.c_str(), n, model.numCells(), c.scene.solver.thicknessPoints, threads, r.steps,
             r.wall, r.us, r.setup, r.peakMiB, r.bytesPerParticle, r.dt, r.elementBound,
             r.elementBound > 0 ? r.dt / r.elementBound : 0.0, r.yielded);
+        done.push_back({c.name, threads, r.us, r.setup, r.bytesPerParticle,
+                        threads == threadList.front() ? 1.0 : base / r.us});
         if (threads == threadList.front())
           std::printf(" mesh %.1f s, stable %.3e s", meshSeconds, r.stable);
         else
@@ -329,11 +343,44 @@ int main(int argc, char** argv) {
         std::fflush(stdout);
       }
     } catch (const std::exception& e) {
-      std::printf("%-16s failed: %s\n", c.name.c_str(), e.what());
+      std::printf("%-24s failed: %s\n", c.name.c_str(), e.what());
       std::fflush(stdout);
       status = 1;
     }
   }
+
+  // Issue #9's targets against what this run measured, with the gap where one is missed.
+  const auto verdict = [](bool met) { return met ? "met" : "MISSED"; };
+  for (const Done& d : done) {
+    if (d.name.rfind("warship", 0) != 0) continue;
+    if (d.threads == 1)
+      std::printf(
+          "target %s, 1 thread: %.3f us/particle/step against <= 1.0 (stretch 0.6): %s, %+.0f%%; "
+          "set-up %.1f s against <= 10 s: %s; %.0f B/particle against <= 2048: %s, %+.0f%%\n",
+          d.name.c_str(), d.us, verdict(d.us <= 1.0), 100.0 * (d.us / 1.0 - 1.0), d.setup,
+          verdict(d.setup <= 10.0), d.bytes, verdict(d.bytes <= 2048.0),
+          100.0 * (d.bytes / 2048.0 - 1.0));
+    else
+      std::printf("target %s, %d threads: speed-up %.2fx against >= 1.8x: %s; set-up %.1f s: %s\n",
+                  d.name.c_str(), d.threads, d.speedup, verdict(d.speedup >= 1.8), d.setup,
+                  verdict(d.setup <= 10.0));
+  }
+  // Cost flat within 20% over the plate sizes (one thread, per kind).
+  for (const char* kind : {"plate-elastic-", "plate-plastic-"}) {
+    double lo = 1e300, hi = 0.0;
+    int count = 0;
+    for (const Done& d : done)
+      if (d.threads == threadList.front() && d.name.rfind(kind, 0) == 0) {
+        lo = std::min(lo, d.us), hi = std::max(hi, d.us);
+        ++count;
+      }
+    if (count > 1)
+      std::printf(
+          "target %s*, %d sizes: cost per particle-step from %.3f to %.3f us, spread %.0f%% "
+          "against <= 20%%: %s\n",
+          kind, count, lo, hi, 100.0 * (hi / lo - 1.0), verdict(hi <= 1.2 * lo));
+  }
+  std::fflush(stdout);
 
   // Time to solution: the §4.1 plate, 5 ms, at the given resolutions (threads: the last).
   for (const int side : plate41) {

@@ -308,6 +308,7 @@ const std::vector<EntryType>& loadTypes() {
         {"charge_position", Kind::Vec3, "m", true},
         {"waterline", Kind::Number, "m"},
         {"fsi", Kind::Bool, "", false, {}, {0.0}},
+        {"cavitation", Kind::Bool, "", false, {}, {1.0}},
         {"sound_speed", Kind::Positive, "m/s", false, {}, {1500.0}},
         {"water_density", Kind::Positive, "kg/m^3", false, {}, {1025.0}},
         {"charge_density", Kind::Positive, "kg/m^3", false, {}, {1600.0}},

@@ -144,6 +144,7 @@ UnderwaterShock UnderwaterShock::fromParams(const ParamSet& p) {
   s.charge = vec3Or(p, "charge_position", {});
   s.waterline = p.number("waterline", s.waterline);
   s.fsi = p.number("fsi", 0.0) != 0.0;
+  s.cavitation = p.number("cavitation", 1.0) != 0.0;
   s.soundSpeed = p.number("sound_speed", s.soundSpeed);
   s.waterDensity = p.number("water_density", s.waterDensity);
   for (const auto& [key, value] : {std::pair<const char*, double>{"sound_speed", s.soundSpeed},

@@ -135,9 +135,12 @@ struct UnderwaterShock {
   std::string nearField = "extend";               ///< near_field law name
   ShockLaw law = ShockLaw::kZamyshlyaevYakovlev;  ///< no scene key: set in code
   bool fsi = false;                               ///< fsi: Taylor plane-wave term (taylorPressure)
-  double waterDensity = kWaterDensity;            ///< water_density ρ_w [kg/m³], for fsi
-  std::string file;                               ///< scene file, for messages
-  int line = 0;                                   ///< line of charge_position, for messages
+  /// cavitation: with fsi, the total pressure is cut at cavitationOverpressure(depth below the
+  /// waterline; 0 where there is none): water cannot pull the plating back harder than that.
+  bool cavitation = true;
+  double waterDensity = kWaterDensity;  ///< water_density ρ_w [kg/m³], for fsi
+  std::string file;                     ///< scene file, for messages
+  int line = 0;                         ///< line of charge_position, for messages
 
   /// Reads the resolved `underwater_shock` keys; throws shiprk::Error (file:line) for an
   /// unknown near_field law.
@@ -203,7 +206,7 @@ ShockCells planUnderwaterShock(const UnderwaterShock& shock, const StressPoints&
 /// incidence, the plate moving at normalVelocity [m/s] in the direction the wave travels (into
 /// the structure, away from the charge): p = 2 p_inc − ρ_w c_w v_n. Rigid wall (v_n = 0): 2 p_inc;
 /// a plate moving with the fluid's particle velocity p_inc/(ρ c): p_inc. Acoustic, plane wave,
-/// early time; no cavitation unless cut with cavitationCut().
+/// early time; no cavitation unless cut with cavitationCut() (the load does so by default).
 inline double taylorPressure(double pIncident, double normalVelocity,
                              double waterDensity = kWaterDensity,
                              double soundSpeed = kWaterSoundSpeed) {

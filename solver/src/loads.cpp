@@ -193,11 +193,11 @@ class CabinBlastLoad : public SurfaceLoad {
 };
 
 /// Zamyshlyaev & Yakovlev (1973) shock wave on the wetted cells of the region that face the
-/// charge (blast.hpp). By default no cavitation and no fluid–structure interaction: the
-/// incident pressure is applied as it arrives, as the seed did. With fsi: true, Taylor's
-/// plane-wave approximation p = 2 p_inc − ρ_w c_w v_n on the same cells (docs/loads.md §4.5),
-/// v_n the physical velocity of the stress point along the force (away from the charge), from
-/// the lagged velocity v^{n−1/2} of the explicit loop.
+/// charge (blast.hpp). By default no fluid–structure interaction: the incident pressure is applied
+/// as it arrives, as the seed did. With fsi: true, Taylor's plane-wave approximation p = 2 p_inc −
+/// ρ_w c_w v_n on the same cells (docs/loads.md §4.5), v_n the physical velocity of the stress
+/// point along the force (away from the charge), from the lagged velocity v^{n−1/2} of the explicit
+/// loop; cut at the cavitation pressure unless cavitation: false.
 class UnderwaterShockLoad : public SurfaceLoad {
  public:
   UnderwaterShockLoad(const LoadSpec& spec, const LoadContext& ctx)
@@ -242,7 +242,15 @@ class UnderwaterShockLoad : public SurfaceLoad {
       for (int d = 0; d < 3; ++d) v[d] += tab.N[j] * state.v[3 * tab.particle[j] + d];
     const double a = std::sqrt(na[0] * na[0] + na[1] * na[1] + na[2] * na[2]);
     const double vn = a > 0.0 ? (v[0] * na[0] + v[1] * na[1] + v[2] * na[2]) / a : 0.0;
-    return blast::taylorPressure(incident, vn, shock_.waterDensity, shock_.soundSpeed);
+    const double p = blast::taylorPressure(incident, vn, shock_.waterDensity, shock_.soundSpeed);
+    if (!shock_.cavitation) return p;
+    // Cavitation: behind a plate that outruns the water the total pressure cannot fall below
+    // the vapour pressure, so the radiation term stops pulling it back (the plate goes on under
+    // the floor); without the cut the water carries any tension and takes back nearly all of
+    // the plate's momentum (docs/loads.md §4.5).
+    const double depth =
+        std::isfinite(shock_.waterline) ? std::max(0.0, shock_.waterline - xs[2]) : 0.0;
+    return blast::cavitationCut(p, blast::cavitationOverpressure(depth, shock_.waterDensity));
   }
   blast::UnderwaterShock shock_;
   blast::ShockCells plan_;

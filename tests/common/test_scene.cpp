@@ -589,6 +589,12 @@ TEST(SceneLoads, FsiAcceptedWithWaterDefaults) {
   expectError(withLine(8, uw + ", fsi: true, water_density: -1}"), 8, "loads[0].water_density",
               "must be positive");
   expectError(withLine(8, uw + ", fsi: maybe}"), 8, "loads[0].fsi", "expected true or false");
+  // cavitation (the cut of the total pressure with fsi) is on unless switched off.
+  EXPECT_EQ(on.loads[0].params.number("cavitation", -1.0), 1.0);
+  const Scene uncut = parseSceneText(withLine(8, uw + ", fsi: true, cavitation: false}"), "t.yaml");
+  EXPECT_EQ(uncut.loads[0].params.number("cavitation", -1.0), 0.0);
+  expectError(withLine(8, uw + ", cavitation: 2}"), 8, "loads[0].cavitation",
+              "expected true or false");
 }
 
 // A pressure field given by an expression: magnitude defaults to 1, the text is kept.

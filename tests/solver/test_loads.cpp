@@ -189,7 +189,7 @@ struct Taylor {
 /// plane to that accuracy.
 constexpr double kSide = 0.2, kThick = 0.01, kStandoff = 10.0, kCharge = 1.0;
 
-LoadSpec shockSpec(bool fsi) {
+LoadSpec shockSpec(bool fsi, bool cavitation = false) {
   LoadSpec l;
   l.type = "underwater_shock";
   l.params.type = "underwater_shock";
@@ -198,6 +198,8 @@ LoadSpec shockSpec(bool fsi) {
   l.params.numbers["charge_mass"] = kCharge;
   l.params.vectors["charge_position"] = {kSide / 2, kSide / 2, kStandoff};
   l.params.numbers["fsi"] = fsi ? 1.0 : 0.0;
+  // Taylor's solution has no cavitation: the tests of it switch the default cut off.
+  l.params.numbers["cavitation"] = cavitation ? 1.0 : 0.0;
   l.params.strings["near_field"] = "extend";
   return l;
 }
@@ -301,6 +303,66 @@ TEST(TaylorPlate, RigidModeMatchesTaylorAndEnergyBalances) {
   EXPECT_NEAR(rad / radRef, 1.0, 3e-3);
   EXPECT_GT(rad, 0.99 * wInc);
   EXPECT_NEAR(-V / ref.v(T), 1.0, 1e-2);
+}
+
+// Cavitation (the default with fsi): the rigid mode integrated as above, with the total
+// pressure cut at the cavitation overpressure of a plate with no waterline (depth 0:
+// p_v − p_atm ≈ −0.99 bar). Up to the cut it is Taylor's plate: the same peak velocity (the
+// pressure reaches 0 at the peak and the floor just after). From the time t_c at which Taylor's
+// 2 p_inc − ρc v reaches the floor, the plate moves under the floor alone, m dv/dt = floor: at
+// 8θ v = v_Taylor(t_c) + floor (8θ − t_c)/m, within 1%. Without the cut the water took back
+// nearly all the momentum (v(8θ) ≈ 1% of v_max, the test above).
+TEST(TaylorPlate, CavitationStopsTheWaterPullingThePlateBack) {
+  const ParticleModel model = makePlateModel(5, 5, kSide, kSide, kThick, elasticSteel());
+  Scene sc;
+  sc.loads.push_back(shockSpec(true, /*cavitation*/ true));
+  ShellModel shell(sc, model);
+  const Taylor ref = taylorForPlate();
+  const double floor = blast::cavitationOverpressure(0.0);
+  const std::size_t n = model.numParticles();
+  const double M = shell.mass.totalMass;
+  ShellState state;
+  state.initialise(model, shell.points.size(), 3);
+  std::vector<double> f, mo;
+  auto forceZ = [&](double t, double V) {
+    for (std::size_t i = 0; i < n; ++i) state.v[3 * i + 2] = V;
+    shell.loads->evaluate(t, state, f, mo);
+    double sum = 0.0;
+    for (std::size_t i = 0; i < n; ++i) sum += f[3 * i + 2];
+    return sum;
+  };
+  const double T = 8.0 * ref.theta, dt = ref.theta / 1000.0;
+  double V = 0.0, F = forceZ(0.0, 0.0), vPeak = 0.0;
+  V += 0.5 * dt * F / M;
+  const long steps = std::lround(T / dt);
+  for (long k = 1; k <= steps; ++k) {
+    for (std::size_t i = 0; i < n; ++i) state.x[3 * i + 2] += dt * V;
+    const double vHalfOld = V;
+    F = forceZ(k * dt, V);
+    V += dt * F / M;
+    vPeak = std::max(vPeak, -0.5 * (vHalfOld + V));
+  }
+  // t_c: 2 p0 e^{−t/θ} − ρc v(t) = floor, between Taylor's peak (total 0) and the minimum of
+  // his total pressure, −(2 p0/ψ) e^{−τ} at τ = 2θ ln ψ/(ψ − 1) (bisection).
+  auto total = [&](double t) {
+    return 2.0 * ref.p0 * std::exp(-t / ref.theta) - ref.rhoc * ref.v(t);
+  };
+  double lo = ref.tMax(), hi = 2.0 * ref.theta * std::log(ref.psi()) / (ref.psi() - 1.0);
+  ASSERT_GT(total(lo), floor);
+  ASSERT_LT(total(hi), floor);
+  for (int it = 0; it < 100; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    (total(mid) > floor ? lo : hi) = mid;
+  }
+  const double tc = 0.5 * (lo + hi);
+  const double vEnd = -V, vExpected = ref.v(tc) + floor / ref.m * (T - tc);
+  std::printf(
+      "cavitation floor %.4g Pa: v_max %.5g m/s (Taylor %.5g), cut at %.4g s (Taylor's peak at "
+      "%.4g s); v(8 theta) %.5g m/s, expected %.5g (without the cut %.4g)\n",
+      floor, vPeak, ref.vMax(), tc, ref.tMax(), vEnd, vExpected, ref.v(T));
+  EXPECT_NEAR(vPeak / ref.vMax(), 1.0, 3e-3);
+  EXPECT_NEAR(vEnd / vExpected, 1.0, 1e-2);
+  EXPECT_GT(vEnd, 10.0 * ref.v(T));
 }
 
 // The damping-rate bound: at least the rigid-mode rate ρc/(ρh) (a Rayleigh quotient of M⁻¹C,
