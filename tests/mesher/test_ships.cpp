@@ -741,5 +741,32 @@ TEST(ShipScenes, FullWarshipIsInTheBenchmark) {
   EXPECT_DOUBLE_EQ(s.resolution.spacing, 0.4);
 }
 
+// The warship's variants (docs/ship-models.md: the water, scene economy) are warship.yaml with
+// one change each: the same hull, loads and solver otherwise.
+TEST(ShipScenes, WarshipVariantsDifferFromTheFullSceneInOneChoiceEach) {
+  const Scene full = parseScene(model("warship/warship.yaml"));
+  const Scene fsi = parseScene(model("warship/warship-fsi.yaml"));
+  const Scene refined = parseScene(model("warship/warship-refined.yaml"));
+  const Scene noFrames = parseScene(model("warship/warship-no-frames.yaml"));
+  ASSERT_EQ(full.loads.size(), 1u);
+  EXPECT_EQ(full.loads[0].params.number("fsi", -1), 0.0);
+  ASSERT_EQ(fsi.loads.size(), 1u);
+  EXPECT_EQ(fsi.loads[0].params.number("fsi", -1), 1.0);
+  EXPECT_EQ(fsi.loads[0].params.number("cavitation", -1), 1.0);
+  EXPECT_DOUBLE_EQ(fsi.resolution.spacing, 0.4);
+  EXPECT_DOUBLE_EQ(refined.resolution.spacing, 0.8);
+  ASSERT_EQ(refined.resolution.refine.size(), 1u);
+  EXPECT_DOUBLE_EQ(refined.resolution.refine[0].spacing, 0.4);
+  EXPECT_TRUE(full.geometry[0].params.vectors.count("frame_positions"));
+  EXPECT_EQ(full.geometry[0].params.vectors.at("frame_positions").size(), 7u);
+  const auto it = noFrames.geometry[0].params.vectors.find("frame_positions");
+  EXPECT_TRUE(it == noFrames.geometry[0].params.vectors.end() || it->second.empty());
+  for (const Scene* s : {&fsi, &refined, &noFrames}) {
+    ASSERT_EQ(s->geometry.size(), 1u);
+    EXPECT_EQ(s->geometry[0].params.string("form", ""), "dtmb5415");
+    EXPECT_EQ(s->loads[0].params.number("charge_mass", 0), 100.0);
+  }
+}
+
 }  // namespace
 }  // namespace shiprk
