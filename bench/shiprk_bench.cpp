@@ -24,11 +24,14 @@
 //
 // Run from the checkout's root (the ship-model paths are relative). Per model the set-up is
 // timed from the start of runAnalysis to its first progress line (neighbour search, shape
-// functions, VCI, mass, stable step, constraints, loads); the step cost from there to the end
-// of the run (the time loop, two frames). Peak memory is the resident-set high-water mark of
-// the run (reset before it) above the resident set before it, plus the model's arrays; bytes
-// per particle divide that by the particles. "dt/FE" is the step used over the finite-element
-// rule Δ/c (c the plate wave speed, Δ the cell size) at the same spacing.
+// functions, VCI, mass, stable step, constraints, loads); the step cost between the first and
+// the last progress line of the time loop (so without the set-up and the two frames written at
+// the loop's ends; a run too short for two progress lines falls back to the time from the end
+// of the set-up to the end of the run). Plates run 4·10⁶ particle-steps, 64 to 400 steps. Peak
+// memory is the resident-set high-water mark of the run (reset before it) above the resident set
+// before it, plus the model's arrays; bytes per particle divide that by the particles. "dt/FE" is
+// the step used over the finite-element rule Δ/c (c the plate wave speed, Δ the cell size) at the
+// same spacing.
 #include <malloc.h>
 #include <omp.h>
 #include <unistd.h>
@@ -133,8 +136,19 @@ Row runOnce(const shiprk::Scene& base, const shiprk::ParticleModel& model, int t
   Row row;
   Clock::time_point t0;
   double first = -1.0;
+  long stepFirst = -1, stepLast = -1;
+  double timeFirst = 0.0, timeLast = 0.0;
   opt.progress = [&](const std::string& line) {
     if (first < 0.0) first = since(t0);
+    if (line.rfind("step ", 0) == 0) {
+      // Progress lines of the time loop (every 16 steps, at most one per 2 s): the steps between
+      // the first and the last cost what the loop costs, without the set-up and the frames
+      // written at its two ends.
+      const long step = std::atol(line.c_str() + 5);
+      const double now = since(t0);
+      if (stepFirst < 0) stepFirst = step, timeFirst = now;
+      stepLast = step, timeLast = now;
+    }
     const char* key = "element bound \xce\x94/c ";
     const auto p = line.find(key);
     if (p != std::string::npos) row.elementBound = std::atof(line.c_str() + p + std::strlen(key));
@@ -151,7 +165,10 @@ Row runOnce(const shiprk::Scene& base, const shiprk::ParticleModel& model, int t
   row.steps = info.steps;
   row.dt = info.timeStep;
   row.stable = info.stableTimeStep;
-  row.us = 1e6 * row.loop / (static_cast<double>(info.steps) * model.numParticles());
+  row.us = stepLast > stepFirst
+               ? 1e6 * (timeLast - timeFirst) /
+                     (static_cast<double>(stepLast - stepFirst) * model.numParticles())
+               : 1e6 * row.loop / (static_cast<double>(info.steps) * model.numParticles());
   const double bytes = (hwm - rss0) * 1024.0 + static_cast<double>(modelBytes(model));
   row.peakMiB = bytes / (1024.0 * 1024.0);
   row.bytesPerParticle = bytes / model.numParticles();
@@ -322,7 +339,7 @@ int main(int argc, char** argv) {
       const double dt = c.scene.solver.timeStep ? *c.scene.solver.timeStep
                                                 : c.scene.solver.safetyFactor * ci.stableTimeStep;
       long steps = forcedSteps > 0 ? forcedSteps : c.steps;
-      if (steps <= 0) steps = std::clamp(static_cast<long>(4e6 / n), 20L, 400L);
+      if (steps <= 0) steps = std::clamp(static_cast<long>(4e6 / n), 64L, 400L);
       double base = 0.0;
       for (const int threads : threadList) {
         const Row r = runOnce(c.scene, model, threads, steps, dt, dir.string());

@@ -164,8 +164,12 @@ struct ScalarProblem {
 void solveReturn(const Material& material, const double dStrain[5], double dt, MaterialState& state,
                  ReturnDetail& out) {
   checkInputs(material, dStrain, dt, state);
-  out = ReturnDetail{};
-  modalModuli(material, out.c);
+  // The elastic exits below fill only info and kappa: most calls of a run end there, and the
+  // modal moduli (three divisions) and the rest of the detail are for plastic steps and the
+  // tangent (consistentTangent fills c itself after an elastic step).
+  out.info = ReturnMapInfo{};
+  out.kappa = 0.0;
+  out.kappaPrime = 0.0;
 
   double stressN[5], trial[5], ds[5];
   elasticStress(material, dStrain, ds);
@@ -181,7 +185,6 @@ void solveReturn(const Material& material, const double dStrain[5], double dt, M
 
   double xiTrial[5], mt[5];
   for (int i = 0; i < 5; ++i) xiTrial[i] = trial[i] - state.backStress[i];
-  modal(xiTrial, mt);
   const double qTrial2 = pNorm2(xiTrial);
   // Trial check at Δr = 0: the rate factor vanishes, the surface is the static one.
   const double kappaN = material.yieldStress + material.isotropicHardening * state.plasticStrain;
@@ -192,6 +195,8 @@ void solveReturn(const Material& material, const double dStrain[5], double dt, M
     return;
   }
 
+  modal(xiTrial, mt);
+  modalModuli(material, out.c);
   const double hk = material.kinematicHardening;
   ScalarProblem sp{};
   double dMin = std::numeric_limits<double>::infinity();
@@ -364,8 +369,9 @@ double yieldFunction(const Material& m, const MaterialState& s) {
 void consistentTangent(const Material& material, const double dStrain[5], double dt,
                        const MaterialState& stateBefore, double tangent[25]) {
   MaterialState state = stateBefore;
-  ReturnDetail r;
+  ReturnDetail r{};
   solveReturn(material, dStrain, dt, state, r);
+  if (!r.info.plastic) modalModuli(material, r.c);  // an elastic step leaves c to the caller
 
   // Modal tangent T̂ = diag((1 + H′Δγ) c_i s_i) − (θ/D) v vᵀ (docs/material.md §4).
   double diag[5] = {r.c[0], r.c[1], r.c[2], r.c[3], r.c[4]};
