@@ -120,6 +120,45 @@ inline double momentFreeWork(const double Hmid[3], const double hqOld[3], const 
   return -(m[0] * spin[0] + m[1] * spin[1] + m[2] * spin[2]) * dt;
 }
 
+/// The update both hourglass vectors share, from a stencil's H = Σ γ_I x_I, Ḣ = Σ γ_I v_I and
+/// Σ γ_I ω_I (particles[0 … count) the stencil, X, V their positions and velocities): the rates
+/// in the end frame q (the frame the forces are applied in, so that the work is their power),
+/// the translational ones in the objective form of the stencil's own spin (hourglass.hpp,
+/// stencilHourglassRate) — `noSpin(g)` may replace them where the stencil has none (collinear:
+/// no moment-free correction either) —, the resultants (hourglassResultants; hq nullptr in the
+/// linear mode) and the moment-free correction (HourglassMomentFree, update only: the linear
+/// operator of the stable step acts about the reference, where H is 0 or nearly so). Leaves the
+/// force and moment per unit γ in fl, ml and the correction in mf, alpha; returns the work.
+template <class NoSpin>
+double hourglassUpdate(bool linear, double dt, const double q[3][3], const double H[3],
+                       const double Hv[3], const double Hw[3], const double* X, const double* V,
+                       const int* particles, int count, const double k[3], const double kLoad[3],
+                       double* hq, double fl[3], double ml[3], HourglassMomentFree& mf,
+                       double alpha[3], NoSpin&& noSpin) {
+  double g[5];
+  for (int c = 0; c < 3; ++c) g[c] = q[c][0] * Hv[0] + q[c][1] * Hv[1] + q[c][2] * Hv[2];
+  for (int c = 0; c < 2; ++c) g[3 + c] = q[c][0] * Hw[0] + q[c][1] * Hw[1] + q[c][2] * Hw[2];
+  const double gPower[5] = {g[0], g[1], g[2], g[3], g[4]};
+  double spin[3] = {0, 0, 0}, Hmid[3];
+  for (int d = 0; d < 3; ++d) Hmid[d] = H[d] - 0.5 * dt * Hv[d];
+  bool stencilSpin = false;
+  if (!linear) {
+    for (int i = 0; i < count; ++i) mf.addPoint(&X[3 * particles[i]]);
+    stencilSpin = mf.finish() && mf.spin(X, V, particles, count, spin);
+  }
+  if (stencilSpin)
+    stencilHourglassRate(q, Hv, Hmid, spin, g);
+  else if (!linear)
+    noSpin(g);
+  double hqOld[3] = {0, 0, 0};
+  if (hq)
+    for (int c = 0; c < 3; ++c) hqOld[c] = hq[c];
+  double work = hourglassResultants(linear, k, kLoad, g, dt, hq, q, fl, ml, gPower);
+  alpha[0] = alpha[1] = alpha[2] = 0.0;
+  if (stencilSpin && mf.alpha(H, fl, alpha)) work += momentFreeWork(Hmid, hqOld, q, fl, spin, dt);
+  return work;
+}
+
 }  // namespace
 
 ThicknessRule gaussThicknessRule(int n) {
@@ -215,7 +254,7 @@ ShellForces::ShellForces(const ParticleModel& model, const StressPoints& points,
     // deforms (with ξ, η, ξη only, H = e3 Σ g_I ζ_I ≠ 0 on an unsymmetric curved stencil:
     // docs/validation.md §4.4). On a flat stencil ζ ≡ 0 and the column is left out.
     hgGamma_.assign(nslots, 0.0);
-    hgBB_.assign(ns, 0.0);
+    hgStiffness_.assign(3 * ns, 0.0);
     std::vector<std::array<double, 3>> stencil;  // ξ, η, ζ of one point's neighbours
     for (std::size_t s = 0; s < ns; ++s) {
       const double* e1 = &points.e1[3 * s];
@@ -281,7 +320,14 @@ ShellForces::ShellForces(const ParticleModel& model, const StressPoints& points,
         continue;
       }
       for (int j = b; j < e; ++j) hgGamma_[j] *= 4.0 / gc;
-      hgBB_[s] = 1.0 / (d1 * d1) + 1.0 / (d2 * d2);
+      // The stiffnesses are Lagrangian too (reference area, mean thickness, b·b = 1/Δ1² + 1/Δ2²):
+      // once here, not every step.
+      double t = 0.0;
+      for (int j = b; j < e; ++j) t += model.memberThickness[slotMember_[j]];
+      t /= (e - b);
+      const Material& mat = model.materials[pointMaterial_[s]];
+      hourglassStiffness(hourglassQ_, mat.youngsModulus, mat.poissonRatio, mat.shearCorrection, t,
+                         points.weight[s], 1.0 / (d1 * d1) + 1.0 / (d2 * d2), &hgStiffness_[3 * s]);
     }
   }
   for (std::size_t s = 0;
@@ -318,18 +364,11 @@ void ShellForces::tangents(const std::vector<double>& x, std::size_t s, double x
 }
 
 double ShellForces::hourglassStoredEnergy(const ShellState& state) const {
-  if (hgBB_.empty() || state.hourglass.size() != kHourglassResultants * points_.size()) return 0.0;
+  if (hgStiffness_.empty() || state.hourglass.size() != kHourglassResultants * points_.size())
+    return 0.0;
   double e = 0.0;
   for (std::size_t s = 0; s < points_.size(); ++s) {
-    if (!(hgBB_[s] > 0.0)) continue;
-    const int b = table_.offset[s], end = table_.offset[s + 1];
-    double t = 0.0;
-    for (int j = b; j < end; ++j) t += model_.memberThickness[slotMember_[j]];
-    t /= (end - b);
-    const Material& mat = model_.materials[pointMaterial_[s]];
-    double k[3];
-    hourglassStiffness(hourglassQ_, mat.youngsModulus, mat.poissonRatio, mat.shearCorrection, t,
-                       points_.weight[s], hgBB_[s], k);
+    const double* k = &hgStiffness_[3 * s];
     const double kk[kHourglassResultants] = {k[0], k[0], k[1], k[2], k[2]};
     for (int c = 0; c < kHourglassResultants; ++c) {
       const double r = state.hourglass[kHourglassResultants * s + c];
@@ -529,61 +568,36 @@ void ShellForces::evaluate(Mode mode, ShellState& state, double dt, std::vector<
       for (int r = 0; r < 3; ++r) out[3 + r] = hh * m[r];
     }
     pointHourglass_[s] = 0.0;
-    if (ok && !hgBB_.empty() && hgBB_[s] > 0.0) {
+    const double* hgK = hgStiffness_.empty() ? nullptr : &hgStiffness_[3 * s];
+    if (ok && hgK && (hgK[0] > 0.0 || hgK[1] > 0.0 || hgK[2] > 0.0)) {
       // Hourglass control with the reproducing hourglass vector over all neighbours.
-      double t = 0.0, H[3] = {0, 0, 0}, Hv[3] = {0, 0, 0}, Hw[3] = {0, 0, 0};
+      double H[3] = {0, 0, 0}, Hv[3] = {0, 0, 0}, Hw[3] = {0, 0, 0};
       for (int j = b; j < e; ++j) {
         const int I = table_.particle[j];
-        t += model_.memberThickness[slotMember_[j]];
         for (int d = 0; d < 3; ++d) {
           H[d] += hgGamma_[j] * X[3 * I + d];
           Hv[d] += hgGamma_[j] * Vel[3 * I + d];
           Hw[d] += hgGamma_[j] * W[3 * I + d];
         }
       }
-      t /= (e - b);
-      // Rates γ·v (membrane 1, 2, transverse) and γ·ω (in-plane 1, 2) in the end frame q, the
-      // frame the forces are applied in, so that the work below is their power.
-      double g[5];
-      for (int c = 0; c < 3; ++c) g[c] = q[c][0] * Hv[0] + q[c][1] * Hv[1] + q[c][2] * Hv[2];
-      for (int c = 0; c < 2; ++c) g[3 + c] = q[c][0] * Hw[0] + q[c][1] * Hw[1] + q[c][2] * Hw[2];
-      // Update: the translational rates in the objective form of the stencil's own spin
-      // (hourglass.hpp, stencilHourglassRate). The frame's spin (corotationalHourglassRate) only
-      // where the stencil has no spin of its own (collinear: no moment-free correction either).
-      const double gPower[5] = {g[0], g[1], g[2], g[3], g[4]};
-      HourglassMomentFree mf;
-      double spin[3] = {0, 0, 0}, Hmid[3];
-      for (int d = 0; d < 3; ++d) Hmid[d] = H[d] - 0.5 * dt * Hv[d];
-      bool stencilSpin = false;
-      if (!linear) {
-        for (int j = b; j < e; ++j) mf.addPoint(&X[3 * table_.particle[j]]);
-        stencilSpin = mf.finish() && mf.spin(X, Vel, &table_.particle[b], e - b, spin);
-      }
-      if (stencilSpin) {
-        stencilHourglassRate(q, Hv, Hmid, spin, g);
-      } else if (!linear && dt > 0.0) {
+      double kLoad[3] = {hgK[0], hgK[1], hgK[2]};
+      if (hourglassTangent_) hgTangent.scale(kLoad);  // 1 in the linear mode (nothing added)
+      // Where the stencil has no spin of its own: the frame's (corotationalHourglassRate).
+      auto frameRate = [&](double g[5]) {
+        if (!(dt > 0.0)) return;
         double q0[3][3], s1[3], s2[3];
         for (int d = 0; d < 3; ++d) {
           s1[d] = a1[d] - dt * va1[d];
           s2[d] = a2[d] - dt * va2[d];
         }
         if (frame(s1, s2, q0)) corotationalHourglassRate(q, q0, H, Hv, dt, g);
-      }
-      double k[3];
-      hourglassStiffness(hourglassQ_, mat.youngsModulus, mat.poissonRatio, mat.shearCorrection, t,
-                         ws, hgBB_[s], k);
-      double kLoad[3] = {k[0], k[1], k[2]};
-      if (hourglassTangent_) hgTangent.scale(kLoad);  // 1 in the linear mode (nothing added)
-      double fl[3], ml[3], hqOld[3] = {0, 0, 0};
-      if (!linear)
-        for (int c = 0; c < 3; ++c) hqOld[c] = state.hourglass[kHourglassResultants * s + c];
-      double hw = hourglassResultants(linear, k, kLoad, g, dt,
-                                      linear ? nullptr : &state.hourglass[kHourglassResultants * s],
-                                      q, fl, ml, gPower);
-      // Moment-free forces (hourglass.hpp, HourglassMomentFree), in the update only: the linear
-      // operator of the stable step acts about the reference, where H is 0 or nearly so.
-      double alpha[3] = {0, 0, 0};
-      if (stencilSpin && mf.alpha(H, fl, alpha)) hw += momentFreeWork(Hmid, hqOld, q, fl, spin, dt);
+      };
+      HourglassMomentFree mf;
+      double fl[3], ml[3], alpha[3];
+      const double hw =
+          hourglassUpdate(linear, dt, q, H, Hv, Hw, X, Vel, &table_.particle[b], e - b, hgK, kLoad,
+                          linear ? nullptr : &state.hourglass[kHourglassResultants * s], fl, ml, mf,
+                          alpha, frameRate);
       if (!linear) pointHourglass_[s] = hw;
       for (int j = b; j < e; ++j) {
         double* out = &buffer_[6 * j];
@@ -633,36 +647,15 @@ void ShellForces::evaluate(Mode mode, ShellState& state, double dt, std::vector<
             Hw[d] += gamma[a] * W[3 * I + d];
           }
         }
-        double g[5];
-        for (int c = 0; c < 3; ++c) g[c] = q[c][0] * Hv[0] + q[c][1] * Hv[1] + q[c][2] * Hv[2];
-        for (int c = 0; c < 2; ++c) g[3 + c] = q[c][0] * Hw[0] + q[c][1] * Hw[1] + q[c][2] * Hw[2];
-        // Moment-free forces (hourglass.hpp): here γ is orthogonal to the corners' in-plane
-        // coordinates, so H is the warp of the cell, and its moment with the membrane resultant;
-        // the translational rates then take the corners' own spin (stencilHourglassRate).
-        const double gPower[5] = {g[0], g[1], g[2], g[3], g[4]};
+        // The corners' γ is orthogonal to their in-plane coordinates, so H is the warp of the
+        // cell, and its moment with the membrane resultant (hourglass.hpp); without a spin of
+        // their own (collinear corners) the rates stay the plain projection.
         HourglassMomentFree mf;
-        double spin[3] = {0, 0, 0}, Hmid[3];
-        for (int d = 0; d < 3; ++d) Hmid[d] = H[d] - half * Hv[d];
-        bool stencilSpin = false;
-        if (!linear) {
-          for (int a = 0; a < 4; ++a) mf.addPoint(&X[3 * corner[a]]);
-          stencilSpin = mf.finish() && mf.spin(X, Vel, corner, 4, spin);
-          if (stencilSpin) {
-            double gt[3];
-            stencilHourglassRate(q, Hv, Hmid, spin, gt);
-            for (int c = 0; c < 3; ++c) g[c] = gt[c];
-          }
-        }
-        // Corner force and moment at n+1 in the end-configuration frame.
-        double fl[3], ml[3], hqOld[3] = {0, 0, 0};
-        if (!linear)
-          for (int c = 0; c < 3; ++c) hqOld[c] = state.hourglass[kHourglassResultants * s + c];
-        double hw = hourglassResultants(
-            linear, k, kLoad, g, dt, linear ? nullptr : &state.hourglass[kHourglassResultants * s],
-            q, fl, ml, gPower);
-        double alpha[3] = {0, 0, 0};
-        if (stencilSpin && mf.alpha(H, fl, alpha))
-          hw += momentFreeWork(Hmid, hqOld, q, fl, spin, dt);
+        double fl[3], ml[3], alpha[3];
+        const double hw =
+            hourglassUpdate(linear, dt, q, H, Hv, Hw, X, Vel, corner, 4, k, kLoad,
+                            linear ? nullptr : &state.hourglass[kHourglassResultants * s], fl, ml,
+                            mf, alpha, [](double*) {});
         if (!linear) pointHourglass_[s] = hw;
         for (int a = 0; a < 4; ++a) {
           double* out = &buffer_[6 * cs[a]];

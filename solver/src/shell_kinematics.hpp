@@ -122,8 +122,10 @@ class ShellForces {
   bool hourglassTangent_ = false;  ///< scale the hourglass stiffness by the current tangent
   std::vector<int> cornerSlot_;    ///< kCellCorners: 4 per stress point, CSR slot of each corner
   std::vector<double> hgGamma_;    ///< kReproducing: hourglass vector per CSR slot
-  std::vector<double> hgBB_;  ///< kReproducing: b·b = 1/Δ1² + 1/Δ2² per stress point [1/m²]
-  ShellState linearState_;    ///< reference configuration for applyStiffness
+  /// kReproducing: elastic hourglass stiffnesses per stress point (membrane, transverse,
+  /// bending: hourglassStiffness), 0 where the point has no control
+  std::vector<double> hgStiffness_;
+  ShellState linearState_;  ///< reference configuration for applyStiffness
 };
 
 }  // namespace shiprk

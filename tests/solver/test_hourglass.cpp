@@ -594,6 +594,52 @@ TEST(Hourglass, MomentFreeCorrectionCancelsTheTorqueAndTheRotationWork) {
   for (int d = 0; d < 3; ++d) EXPECT_EQ(alpha[d], 0.0);
 }
 
+/// A 7 × 7 plate (1 m square, 20 mm) driven kinematically, for the hourglass energy tests below:
+/// each step sets every particle's velocity v and fiber angular velocity w from
+/// field(I, x, c, v, w) (x its position at the step's start, c its checkerboard sign ±1),
+/// advances the configuration and the internal forces, and sums the energy increments.
+struct DrivenPlate {
+  static constexpr int kN = 7;
+  static constexpr double kL = 1.0, kH = 0.02;
+  ParticleModel model;
+  StressPoints points;
+  ShapeFunctionTable table;
+  ShellForces forces;  // holds references to the three above
+  ShellState state;
+  std::vector<double> fint, mint;
+
+  DrivenPlate(const Material& m, HourglassVector hv)
+      : model(makePlateModel(kN, kN, kL, kL, kH, m)),
+        points(makeStressPoints(model)),
+        table(stressPointShapeFunctions(model, points, 2.0)),
+        forces(model, points, table, 3, kQ, hv, /*tangent*/ true),
+        fint(3 * model.numParticles()),
+        mint(3 * model.numParticles()) {
+    state.initialise(model, points.size(), 3);
+  }
+  DrivenPlate(const DrivenPlate&) = delete;
+  DrivenPlate& operator=(const DrivenPlate&) = delete;
+
+  template <class Field>
+  ShellEnergyIncrement drive(int steps, double dt, Field&& field) {
+    ShellEnergyIncrement sum;
+    const std::size_t n = model.numParticles();
+    for (int s = 0; s < steps; ++s) {
+      for (std::size_t I = 0; I < n; ++I) {
+        const int i = static_cast<int>(I) % kN, j = static_cast<int>(I) / kN;
+        const double c = ((i + j) % 2 == 0) ? 1.0 : -1.0;
+        field(I, &state.x[3 * I], c, &state.v[3 * I], &state.omega[3 * I]);
+      }
+      advanceConfiguration(state, dt, forces.membershipParticle());
+      const ShellEnergyIncrement de = forces.update(state, dt, fint, mint);
+      sum.internalWork += de.internalWork;
+      sum.plasticWork += de.plasticWork;
+      sum.hourglassWork += de.hourglassWork;
+    }
+    return sum;
+  }
+};
+
 // The warship's failure (docs/ship-models.md), on a 7 × 7 plate: crumple it (a checkerboard in
 // u and in w over 200 steps, driven kinematically: the stencils carry H ≠ 0 and membrane and
 // transverse hourglass resultants of different stiffness, so F is not parallel to H), then spin
@@ -601,63 +647,51 @@ TEST(Hourglass, MomentFreeCorrectionCancelsTheTorqueAndTheRotationWork) {
 // conservative internal force system; without the moment-free correction the hourglass forces'
 // torque H × F did work ω · (H × F) at every step. Measured before the correction and printed.
 TEST(Hourglass, RigidSpinOfACrumpledPlateDoesNoInternalWork) {
-  const double L = 1.0, h = 0.02;
-  const ParticleModel model = makePlateModel(7, 7, L, L, h, steel());
-  const StressPoints points = makeStressPoints(model);
-  const ShapeFunctionTable table = stressPointShapeFunctions(model, points, 2.0);
   for (HourglassVector hv : {HourglassVector::kReproducing, HourglassVector::kCellCorners}) {
-    ShellForces forces(model, points, table, 3, kQ, hv, /*tangent*/ true);
-    const std::size_t n = model.numParticles();
-    ShellState state;
-    state.initialise(model, points.size(), 3);
-    std::vector<double> fint(3 * n), mint(3 * n);
+    DrivenPlate plate(steel(), hv);
+    const std::size_t n = plate.model.numParticles();
     const double dt = 1e-6;
     // Crumple: 2 mm of checkerboard u and 20 mm of checkerboard w (elastic: 2 mm over 0.17 m
     // cells is a membrane strain of about 1 %, so some points yield).
     const int crumpleSteps = 200;
-    double crumpleWork = 0.0;
-    for (int s = 0; s < crumpleSteps; ++s) {
-      for (std::size_t I = 0; I < n; ++I) {
-        const int i = static_cast<int>(I) % 7, j = static_cast<int>(I) / 7;
-        const double c = ((i + j) % 2 == 0) ? 1.0 : -1.0;
-        state.v[3 * I] = c * 2e-3 / (crumpleSteps * dt);
-        state.v[3 * I + 1] = 0.0;
-        state.v[3 * I + 2] = c * 20e-3 / (crumpleSteps * dt);
-        for (int d = 0; d < 3; ++d) state.omega[3 * I + d] = 0.0;
-      }
-      advanceConfiguration(state, dt, forces.membershipParticle());
-      crumpleWork += forces.update(state, dt, fint, mint).internalWork;
-    }
+    const double crumpleWork =
+        plate
+            .drive(crumpleSteps, dt,
+                   [&](std::size_t, const double*, double c, double* v, double* w) {
+                     v[0] = c * 2e-3 / (crumpleSteps * dt);
+                     v[1] = 0.0;
+                     v[2] = c * 20e-3 / (crumpleSteps * dt);
+                     for (int d = 0; d < 3; ++d) w[d] = 0.0;
+                   })
+            .internalWork;
     // Spin about a skew in-plane axis through the plate's centre: a quarter turn.
     const double axis[3] = {1.0 / std::sqrt(5.0), 2.0 / std::sqrt(5.0), 0.0};
     const double w = 200.0;  // rad/s
     const int spinSteps = static_cast<int>(std::lround(0.5 * M_PI / (w * dt)));
     double c[3] = {0, 0, 0};
     for (std::size_t I = 0; I < n; ++I)
-      for (int d = 0; d < 3; ++d) c[d] += state.x[3 * I + d] / static_cast<double>(n);
-    double spinWork = 0.0;
-    for (int s = 0; s < spinSteps; ++s) {
-      // The rigid velocity about the mid-step position: x^{n+1/2} = x^n + ½Δt v.
-      for (std::size_t I = 0; I < n; ++I) {
-        const double r[3] = {state.x[3 * I] - c[0], state.x[3 * I + 1] - c[1],
-                             state.x[3 * I + 2] - c[2]};
-        const double om[3] = {w * axis[0], w * axis[1], w * axis[2]};
-        double v[3] = {om[1] * r[2] - om[2] * r[1], om[2] * r[0] - om[0] * r[2],
-                       om[0] * r[1] - om[1] * r[0]};
-        // midpoint correction: v(x + ½Δt v)
-        const double rm[3] = {r[0] + 0.5 * dt * v[0], r[1] + 0.5 * dt * v[1],
-                              r[2] + 0.5 * dt * v[2]};
-        v[0] = om[1] * rm[2] - om[2] * rm[1];
-        v[1] = om[2] * rm[0] - om[0] * rm[2];
-        v[2] = om[0] * rm[1] - om[1] * rm[0];
-        for (int d = 0; d < 3; ++d) {
-          state.v[3 * I + d] = v[d];
-          state.omega[3 * I + d] = om[d];
-        }
-      }
-      advanceConfiguration(state, dt, forces.membershipParticle());
-      spinWork += forces.update(state, dt, fint, mint).internalWork;
-    }
+      for (int d = 0; d < 3; ++d) c[d] += plate.state.x[3 * I + d] / static_cast<double>(n);
+    const double om[3] = {w * axis[0], w * axis[1], w * axis[2]};
+    const double spinWork =
+        plate
+            .drive(spinSteps, dt,
+                   [&](std::size_t, const double* x, double, double* vel, double* omega) {
+                     // The rigid velocity about the mid-step position: x^{n+1/2} = x^n + ½Δt v.
+                     const double r[3] = {x[0] - c[0], x[1] - c[1], x[2] - c[2]};
+                     double v[3] = {om[1] * r[2] - om[2] * r[1], om[2] * r[0] - om[0] * r[2],
+                                    om[0] * r[1] - om[1] * r[0]};
+                     // midpoint correction: v(x + ½Δt v)
+                     const double rm[3] = {r[0] + 0.5 * dt * v[0], r[1] + 0.5 * dt * v[1],
+                                           r[2] + 0.5 * dt * v[2]};
+                     v[0] = om[1] * rm[2] - om[2] * rm[1];
+                     v[1] = om[2] * rm[0] - om[0] * rm[2];
+                     v[2] = om[0] * rm[1] - om[1] * rm[0];
+                     for (int d = 0; d < 3; ++d) {
+                       vel[d] = v[d];
+                       omega[d] = om[d];
+                     }
+                   })
+            .internalWork;
     std::printf(
         "%s hourglass vector: crumple work %.4e J, work of a quarter-turn rigid spin "
         "%.4e J (%.2e of it)\n",
@@ -684,41 +718,28 @@ TEST(Hourglass, ResultantsUnloadElasticallySoACycleNeverGivesBackMoreThanItTook)
   Material mat = steel();
   mat.yieldStress = 235e6;
   mat.isotropicHardening = 1e9;
-  const double L = 1.0, h = 0.02;
-  const ParticleModel model = makePlateModel(7, 7, L, L, h, mat);
-  const StressPoints points = makeStressPoints(model);
-  const ShapeFunctionTable table = stressPointShapeFunctions(model, points, 2.0);
-  ShellForces forces(model, points, table, 3, kQ, HourglassVector::kReproducing,
-                     /*tangent*/ true);
-  const std::size_t n = model.numParticles();
-  ShellState state;
-  state.initialise(model, points.size(), 3);
-  std::vector<double> fint(3 * n), mint(3 * n);
+  DrivenPlate plate(mat, HourglassVector::kReproducing);
+  const double L = DrivenPlate::kL;
   const double dt = 1e-6, amplitude = 5e-3;  // s, m of checkerboard w
   const int steps = 200;
   // strain rate for 0.5 % of biaxial strain over one phase (yield at about 0.08 %)
   const double rate = 5e-3 / (steps * dt);
   auto phase = [&](double wSign, double stretch) {
-    double hw = 0.0;
-    for (int s = 0; s < steps; ++s) {
-      for (std::size_t I = 0; I < n; ++I) {
-        const int i = static_cast<int>(I) % 7, j = static_cast<int>(I) / 7;
-        const double c = ((i + j) % 2 == 0) ? 1.0 : -1.0;
-        state.v[3 * I] = stretch * rate * (model.x[I] - 0.5 * L);
-        state.v[3 * I + 1] = stretch * rate * (model.y[I] - 0.5 * L);
-        state.v[3 * I + 2] = wSign * c * amplitude / (steps * dt);
-        for (int d = 0; d < 3; ++d) state.omega[3 * I + d] = 0.0;
-      }
-      advanceConfiguration(state, dt, forces.membershipParticle());
-      hw += forces.update(state, dt, fint, mint).hourglassWork;
-    }
-    return hw;
+    return plate
+        .drive(steps, dt,
+               [&](std::size_t I, const double*, double c, double* v, double* w) {
+                 v[0] = stretch * rate * (plate.model.x[I] - 0.5 * L);
+                 v[1] = stretch * rate * (plate.model.y[I] - 0.5 * L);
+                 v[2] = wSign * c * amplitude / (steps * dt);
+                 for (int d = 0; d < 3; ++d) w[d] = 0.0;
+               })
+        .hourglassWork;
   };
   const double loadWork = phase(+1.0, 0.0);    // elastic: the checkerboard in
   const double flowWork = phase(0.0, 1.0);     // plastic flow, checkerboard held
   const double unloadWork = phase(-1.0, 1.0);  // still flowing: the checkerboard out
   double epMin = 1e9;
-  for (const auto& m : state.material) epMin = std::min(epMin, m.plasticStrain);
+  for (const auto& m : plate.state.material) epMin = std::min(epMin, m.plasticStrain);
   const double cycle = loadWork + flowWork + unloadWork;
   std::printf(
       "hourglass work: load %.4e J, flow %.4e J, unload %.4e J; cycle %.4e J (%.3f of "
@@ -745,43 +766,32 @@ namespace {
 // dissipate nothing. With the frame's spin in the rate the difference (H × F)·(ω_s − ω_frame)
 // was energy made or lost with no cause (printed below; the full warship made 10⁸ J so).
 TEST(Hourglass, ElasticShearLoopOfACrumpledPlateClosesTheHourglassBalance) {
-  const double L = 1.0, h = 0.02;
-  const ParticleModel model = makePlateModel(7, 7, L, L, h, steel());
-  const StressPoints points = makeStressPoints(model);
-  const ShapeFunctionTable table = stressPointShapeFunctions(model, points, 2.0);
-  ShellForces forces(model, points, table, 3, kQ, HourglassVector::kReproducing,
-                     /*tangent*/ true);
-  const std::size_t n = model.numParticles();
-  ShellState state;
-  state.initialise(model, points.size(), 3);
-  std::vector<double> fint(3 * n), mint(3 * n);
+  DrivenPlate plate(steel(), HourglassVector::kReproducing);
+  const double L = DrivenPlate::kL;
   const double dt = 1e-6;
   const int steps = 200;
   double work = 0.0;
   // velocity field of one phase: crumple amplitude (u, w) and shear rates (∂vx/∂y, ∂vy/∂x)
   auto phase = [&](double cu, double cw, double sxy, double syx) {
-    for (int s = 0; s < steps; ++s) {
-      for (std::size_t I = 0; I < n; ++I) {
-        const int i = static_cast<int>(I) % 7, j = static_cast<int>(I) / 7;
-        const double c = ((i + j) % 2 == 0) ? 1.0 : -1.0;
-        const double x = state.x[3 * I] - 0.5 * L, y = state.x[3 * I + 1] - 0.5 * L;
-        state.v[3 * I] = c * cu / (steps * dt) + sxy / (steps * dt) * y;
-        state.v[3 * I + 1] = syx / (steps * dt) * x;
-        state.v[3 * I + 2] = c * cw / (steps * dt);
-        for (int d = 0; d < 3; ++d) state.omega[3 * I + d] = 0.0;
-      }
-      advanceConfiguration(state, dt, forces.membershipParticle());
-      work += forces.update(state, dt, fint, mint).hourglassWork;
-    }
+    work += plate
+                .drive(steps, dt,
+                       [&](std::size_t, const double* x, double c, double* v, double* w) {
+                         const double dx = x[0] - 0.5 * L, dy = x[1] - 0.5 * L;
+                         v[0] = c * cu / (steps * dt) + sxy / (steps * dt) * dy;
+                         v[1] = syx / (steps * dt) * dx;
+                         v[2] = c * cw / (steps * dt);
+                         for (int d = 0; d < 3; ++d) w[d] = 0.0;
+                       })
+                .hourglassWork;
   };
   phase(2e-3, 20e-3, 0.0, 0.0);  // crumple: 2 mm of u, 20 mm of w
-  const double crumpled = forces.hourglassStoredEnergy(state);
+  const double crumpled = plate.forces.hourglassStoredEnergy(plate.state);
   const double crumpleWork = work;
   phase(0.0, 0.0, 0.4, 0.0);  // shear strains of 0.4: the frame and the stencil turn apart
   phase(0.0, 0.0, 0.0, 0.4);
   phase(0.0, 0.0, -0.4, 0.0);
   phase(0.0, 0.0, 0.0, -0.4);
-  const double stored = forces.hourglassStoredEnergy(state);
+  const double stored = plate.forces.hourglassStoredEnergy(plate.state);
   std::printf(
       "crumple: work %.6e J, stored %.6e J; after the shear loop: work %.6e J, stored %.6e J "
       "(work − stored: %.2e of the crumple work)\n",
