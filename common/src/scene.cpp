@@ -225,6 +225,7 @@ const std::vector<GeometryType>& geometryTypes() {
               {"frame_positions", Kind::List, "m"},
               {"longitudinal_positions", Kind::List, "m"},
               {"stringer_heights", Kind::List, "m"},
+              {"x_range", Kind::Vec2, "m"},
               {"heal", Kind::Bool, ""}},
              stiffenerKeys(), frameKeys()),
          {"shell", "bottom", "deck", "bulkhead", "frame", "girder", "stringer", "longitudinal",

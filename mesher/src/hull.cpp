@@ -22,6 +22,7 @@
 #include <map>
 #include <set>
 #include <sstream>
+#include <tuple>
 
 #include "generators.hpp"
 #include "shiprk/error.hpp"
@@ -111,7 +112,8 @@ HullLines wigleyLines(double L, double B, double T, double D, int nStations,
   h.minZ = 0.0;
   std::vector<double> xs;
   for (int i = 0; i <= nStations; ++i) xs.push_back(L * i / nStations);
-  for (double x : extraStations) xs.push_back(x);
+  for (double x : extraStations)  // like the other lines: none beyond the ends
+    if (x > 1e-6 * L && x < L * (1.0 - 1e-6)) xs.push_back(x);
   std::sort(xs.begin(), xs.end());
   const int nz = 24;
   double last = -1e300;
@@ -619,6 +621,22 @@ Part makeHull(const GeometrySpec& g, const SourceContext& ctx) {
     if (bulkheads[k] - bulkheads[k - 1] < 1e-6)
       fail(p, "bulkhead_positions", "positions must differ, got " + fmt(bulkheads[k]) + " twice");
   const std::string what = Error::format(p.file, p.line, "geometry", "'" + g.name + "' (hull)");
+  // A block of the hull (x_range: [x_aft, x_fwd], hull coordinates like the bulkheads): only the
+  // stations between the two cuts are built, the cuts become stations, and the members inside
+  // are kept. The cut ends stay open (a bulkhead closes one where it stands there); the sets
+  // NAME.aft_cut and NAME.fwd_cut hold their particles for a boundary condition.
+  const bool block = p.has("x_range");
+  double blockX0 = -1e300, blockX1 = 1e300;
+  if (block) {
+    const auto r = p.vector("x_range", {});
+    if (r.size() != 2 || !(r[0] < r[1]))
+      fail(p, "x_range", "expected [x_aft, x_fwd] with x_aft < x_fwd [m, hull coordinates]");
+    blockX0 = r[0], blockX1 = r[1];
+    if (blockX1 - blockX0 < 2.0 * ctx.spacing)
+      fail(p, "x_range",
+           "the block is " + fmt(blockX1 - blockX0) + " m long, less than two spacings (" +
+               fmt(2.0 * ctx.spacing) + " m)");
+  }
   // Stiffening: flat-bar frames (rings in x = const) and longitudinals at given positions.
   if (p.has("heal"))
     fail(p, "heal", "the hull generator rebuilds the hull and needs no healing; remove this key");
@@ -697,6 +715,10 @@ Part makeHull(const GeometrySpec& g, const SourceContext& ctx) {
   auto withFrames = [&](const std::vector<double>& frames) {
     std::vector<double> xs = bulkheads;
     xs.insert(xs.end(), frames.begin(), frames.end());
+    if (block) {  // the cuts are stations (the lines ignore one beyond the hull's ends)
+      for (double x : {blockX0, blockX1})
+        if (std::find(xs.begin(), xs.end(), x) == xs.end()) xs.push_back(x);
+    }
     std::sort(xs.begin(), xs.end());
     return xs;
   };
@@ -793,6 +815,62 @@ Part makeHull(const GeometrySpec& g, const SourceContext& ctx) {
       fail(p, "frame_positions",
            "frame at x = " + fmt(x) + " m is outside the hull (" + fmt(xAft) + " … " + fmt(xFwd) +
                " m)");
+
+  // --- the block: stations, bulkheads and frames between the cuts ----------------------------
+  const double xTol = 1e-5 * (xFwd - xAft);
+  bool cutAft = false, cutFwd = false;
+  std::vector<double> bulkheadX;        // the bulkheads built
+  std::vector<std::size_t> bulkheadNo;  // their places in bulkhead_positions (for the names)
+  for (std::size_t k = 0; k < bulkheads.size(); ++k)
+    if (bulkheads[k] > blockX0 - xTol && bulkheads[k] < blockX1 + xTol)
+      bulkheadX.push_back(bulkheads[k]), bulkheadNo.push_back(k);
+  if (block) {
+    const double xLast = lines.sections.back().x;
+    if (!(blockX0 < xLast - h && blockX1 > xAft + h))
+      fail(p, "x_range",
+           "the block " + fmt(blockX0) + " … " + fmt(blockX1) + " m misses the hull's stations (" +
+               fmt(xAft) + " … " + fmt(xLast) + " m)");
+    cutAft = blockX0 > xAft + xTol;
+    cutFwd = blockX1 < xFwd - xTol;
+    if (cutFwd && blockX1 > xLast + xTol)
+      fail(p, "x_range",
+           "x_fwd = " + fmt(blockX1) + " m lies in the bow closure (" + fmt(xLast) + " … " +
+               fmt(xFwd) + " m, ruled to the stem): cut at or aft of " + fmt(xLast) +
+               " m, or give at least " + fmt(xFwd) + " m to keep the bow");
+    const std::size_t all = lines.sections.size();
+    std::vector<Section> kept;
+    for (auto& sec : lines.sections)
+      if (sec.x > blockX0 - xTol && sec.x < blockX1 + xTol) kept.push_back(std::move(sec));
+    if ((cutAft && std::abs(kept.front().x - blockX0) > xTol) ||
+        (cutFwd && std::abs(kept.back().x - blockX1) > xTol))
+      throw Error(what + ": internal: a cut of x_range is not a station");
+    lines.sections = std::move(kept);
+    if (cutFwd) lines.bowPoint = false;
+    std::ostringstream n;
+    n << "hull: block x = " << fmt(lines.sections.front().x) << " … "
+      << fmt(cutFwd ? lines.sections.back().x : xFwd) << " m of the hull's " << fmt(xAft) << " … "
+      << fmt(xFwd) << " m (" << lines.sections.size() << " of " << all << " stations, "
+      << bulkheadX.size() << " of " << bulkheads.size() << " bulkheads)";
+    for (const auto& [cut, x, set] :
+         {std::tuple{cutAft, blockX0, ".aft_cut"}, std::tuple{cutFwd, blockX1, ".fwd_cut"}})
+      if (cut) {
+        const bool closed = std::any_of(bulkheadX.begin(), bulkheadX.end(),
+                                        [&](double b) { return std::abs(b - x) < xTol; });
+        n << "; cut at x = " << fmt(x) << " m " << (closed ? "closed by its bulkhead" : "open")
+          << ", its edge particles in set " << g.name << set;
+      }
+    lines.notes.push_back(n.str());
+    std::vector<double> inside;
+    for (double x : frames)
+      if (x > blockX0 + xTol && x < blockX1 - xTol) inside.push_back(x);
+    frames = std::move(inside);
+    std::erase_if(framesAtBulkheads,
+                  [&](double x) { return x < blockX0 - xTol || x > blockX1 + xTol; });
+    std::erase_if(lines.notes, [&](const std::string& s) {
+      return (cutFwd && s.starts_with("hull: bow closed")) ||
+             (cutAft && s.starts_with("hull: aft end closed"));
+    });
+  }
 
   // --- topology by construction ------------------------------------------------------------
   // Every face is built from shared points and curves, so junctions conform without a boolean
@@ -1181,7 +1259,7 @@ Part makeHull(const GeometrySpec& g, const SourceContext& ctx) {
   if (mainDeck)
     mainComp =
         addComponent(component(g, partName(g.name, "deck", nL, nDecks), "deck", "deck"), {0, 0, 1});
-  for (std::size_t k = 0; k < bulkheads.size(); ++k)
+  for (std::size_t k : bulkheadNo)
     bulkComp.push_back(addComponent(
         component(g, partName(g.name, "bulkhead", k, bulkheads.size()), "bulkhead", "bulkhead"),
         {1, 0, 0}));
@@ -1450,9 +1528,9 @@ Part makeHull(const GeometrySpec& g, const SourceContext& ctx) {
       }
     }
   };
-  const bool transom =
-      !st.front().degenerate && *std::max_element(st.front().y.begin(), st.front().y.end()) >
-                                    1e-6 * (1.0 + lines.maxHalfBreadth);
+  const bool transom = !cutAft && !st.front().degenerate &&
+                       *std::max_element(st.front().y.begin(), st.front().y.end()) >
+                           1e-6 * (1.0 + lines.maxHalfBreadth);
   // The transom is its own component: it meets the sides at a right angle, and one component
   // round a crease would let a side's stress points take the transom's particles.
   if (transom) {
@@ -1462,12 +1540,12 @@ Part makeHull(const GeometrySpec& g, const SourceContext& ctx) {
     part.components.push_back(std::move(c));
     closure(0, shellComp.back());
   }
-  for (std::size_t k = 0; k < bulkheads.size(); ++k) {
+  for (std::size_t k = 0; k < bulkheadX.size(); ++k) {
     int at = -1;
     for (int i = 0; i < nS; ++i)
-      if (std::abs(st[i].x - bulkheads[k]) < 1e-5 * (xFwd - xAft)) at = i;
+      if (std::abs(st[i].x - bulkheadX[k]) < xTol) at = i;
     if (at < 0)
-      throw Error(what + ": internal: bulkhead at x = " + fmt(bulkheads[k]) +
+      throw Error(what + ": internal: bulkhead at x = " + fmt(bulkheadX[k]) +
                   " m is not a station");
     closure(at, bulkComp[k]);
   }
@@ -1601,6 +1679,22 @@ Part makeHull(const GeometrySpec& g, const SourceContext& ctx) {
                        [o, D](const Vec3& x) { return std::abs(x[2] - o[2] - D); }, false});
   part.sets.push_back({g.name + ".centre_plane", shellComp,
                        [o](const Vec3& x) { return std::abs(x[1] - o[1]); }, false});
+  // The cuts of a block: every member's particles in the cut plane except those of a bulkhead
+  // standing there (its edge, shared with the shell, decks and girders, is in).
+  for (const auto& [cut, x, set] :
+       {std::tuple{cutAft, blockX0, ".aft_cut"}, std::tuple{cutFwd, blockX1, ".fwd_cut"}}) {
+    if (!cut) continue;
+    std::vector<int> comps;
+    for (int c = 0; c < static_cast<int>(part.components.size()); ++c) {
+      bool endBulkhead = false;
+      for (std::size_t k = 0; k < bulkheadX.size(); ++k)
+        endBulkhead = endBulkhead || (bulkComp[k] == c && std::abs(bulkheadX[k] - x) < xTol);
+      if (!endBulkhead) comps.push_back(c);
+    }
+    const double xc = o[0] + x;
+    part.sets.push_back(
+        {g.name + set, comps, [xc](const Vec3& q) { return std::abs(q[0] - xc); }, false});
+  }
   return part;
 }
 

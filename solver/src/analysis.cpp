@@ -445,6 +445,10 @@ void RunOutput::close(RunInfo& info, const Energies& e) {
 
 namespace {
 
+/// Scaled radius of gyration (mass-weighted RMS, in local spacings) above which a run warns:
+/// set from the warship measurements of docs/solver.md "Rotational inertia scaling".
+constexpr double kLargeGyration = 0.25;
+
 /// What the deformed state shows at a blow-up, for the report: the most distorted cell (signed
 /// area of its current corner polygon, oriented by its current fibers, over its reference area:
 /// ≤ 0 inverted, < 0.1 collapsed) and the largest equivalent plastic strain if above 100%.
@@ -616,9 +620,17 @@ RunInfo runAnalysis(const Scene& scene, const ParticleModel& model, const RunOpt
   // Quasi-static runs use fictitious dynamics: scaling the rotational inertia changes nothing
   // in the converged answer and lets the step follow the translational one.
   const bool scaleJ = ctl.rotationalInertiaScaling || quasi;
-  StableStep st =
-      estimateStableStep(*shell.forces, shell.mass, model, shell.points, scaleJ, 40,
-                         ctl.rotationalInertiaScaling ? ctl.rotationalInertiaMargin : 1.0);
+  // A forced step below safety × the translational limit needs less scaling: the rotational
+  // modes are scaled only as far as that step needs. Measured on the midship block of the
+  // warship (docs/ship-models.md): its own step is 4.6× the whole ship's, the inertia scaled
+  // 17× more, and the plastic work at 1 ms doubled; forced to the ship's step with this
+  // reference, it follows the ship.
+  const double forcedOmega =
+      !quasi && ctl.timeStep && *ctl.timeStep > 0.0 ? 2.0 * ctl.safetyFactor / *ctl.timeStep : 0.0;
+  StableStep st = estimateStableStep(
+      *shell.forces, shell.mass, model, shell.points, scaleJ, 40,
+      ctl.rotationalInertiaScaling ? ctl.rotationalInertiaMargin : 1.0, forcedOmega);
+  const bool scaledForForcedStep = forcedOmega > st.omegaTranslational;
   // Velocity-dependent loads (fsi radiation damping) lower the stable step (loads.hpp).
   const double undampedCritical = st.critical;
   if (const double g = shell.loads->dampingRate(); g > 0.0)
@@ -698,13 +710,36 @@ RunInfo runAnalysis(const Scene& scene, const ParticleModel& model, const RunOpt
                       (g * dt > 0.3 ? " > 0.3: the radiation term is inaccurate (lagged velocity), "
                                       "lower solver.safety_factor (docs/loads.md §4.5)"
                                     : ""));
-    if (st.inertiaScale > 1.0)
+    if (st.inertiaScale > 1.0) {
+      // How large the scaled rotary inertia is against the mesh: its radius of gyration
+      // √(J/m) in spacings √(area). Near 1, bending waves a few spacings long carry as much
+      // rotary as translational inertia, and the answer depends on the scaling (measured on the
+      // warship's midship block: docs/solver.md "Rotational inertia scaling").
+      // Mass-weighted RMS over the particles: a few small cells at junctions (where the ratio
+      // is largest) do not carry the bending waves.
+      double sumJ = 0.0, sumM = 0.0;
+      for (std::size_t i = 0; i < model.numParticles(); ++i)
+        if (shell.mass.mass[i] > 0.0 && model.area[i] > 0.0)
+          sumJ += shell.mass.inertia[i] / model.area[i], sumM += shell.mass.mass[i];
+      const double gyration = sumM > 0.0 ? std::sqrt(sumJ / sumM) : 0.0;
       output.progress(
           "rotational inertia scaled by " + num(st.inertiaScale) +
           (ctl.rotationalInertiaMargin > 1.0 && !quasi
-               ? " so that the rotational step is " + num(ctl.rotationalInertiaMargin) +
-                     " × the translational one"
-               : std::string(" so that the rotational step matches the translational one")));
+               ? " so that the rotational step is " + num(ctl.rotationalInertiaMargin) + " × the " +
+                     (scaledForForcedStep ? "forced one / safety_factor" : "translational one")
+               : std::string(" so that the rotational step matches the ") +
+                     (scaledForForcedStep ? "forced one / safety_factor" : "translational one")) +
+          "; radius of gyration " + num(gyration) + " × the local spacing (mass-weighted RMS)");
+      if (!quasi && gyration > kLargeGyration)
+        output.progress(
+            "WARNING: the scaled rotary inertia is not small against the mesh: radius of "
+            "gyration " +
+            num(gyration) + " × the local spacing (mass-weighted RMS, above " +
+            num(kLargeGyration) +
+            "); the response of bending waves a few spacings long depends on the scaling there "
+            "(docs/solver.md \"Rotational inertia scaling\"). The scaling follows the step: "
+            "force a smaller solver.time_step, or lower solver.rotational_inertia_margin");
+    }
     if (ctl.timeStep && dt > st.critical)
       output.progress("WARNING: forced step above the stable step (allow_unstable_step)");
     for (const auto& w : shell.loads->warnings()) output.progress("WARNING: " + w);

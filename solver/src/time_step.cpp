@@ -76,7 +76,7 @@ double largestEigenvalue(ShellForces& forces, const LumpedMass& mass, Block bloc
 
 StableStep estimateStableStep(ShellForces& forces, LumpedMass& mass, const ParticleModel& model,
                               const StressPoints& points, bool scaleRotationalInertia,
-                              int iterations, double rotationalMargin) {
+                              int iterations, double rotationalMargin, double referenceOmega) {
   StableStep r;
   r.iterations = iterations;
   if (mass.inertiaScale != 1.0)
@@ -96,9 +96,9 @@ StableStep estimateStableStep(ShellForces& forces, LumpedMass& mass, const Parti
   };
   r.omegaTranslational = estimate(Block::kTranslation, "translational");
   r.omegaRotational = estimate(Block::kRotation, "rotational");
-  if (scaleRotationalInertia && r.omegaTranslational > 0.0 &&
-      rotationalMargin * r.omegaRotational > r.omegaTranslational) {
-    const double ratio = rotationalMargin * r.omegaRotational / r.omegaTranslational;
+  const double omegaRef = std::max(r.omegaTranslational, referenceOmega);
+  if (scaleRotationalInertia && omegaRef > 0.0 && rotationalMargin * r.omegaRotational > omegaRef) {
+    const double ratio = rotationalMargin * r.omegaRotational / omegaRef;
     mass.inertiaScale = ratio * ratio;
     for (auto& j : mass.inertia) j *= mass.inertiaScale;
   }

@@ -31,10 +31,15 @@ struct StableStep {
 };
 
 /// Estimates the stable step. If scaleRotationalInertia, sets mass.inertiaScale so that the
-/// rotational frequency is 1/rotationalMargin of the translational one (never below 1) before
-/// the final estimate. Power iteration converges to ω_max from below; `iterations` per estimate.
+/// rotational frequency is 1/rotationalMargin of the reference frequency (never below 1) before
+/// the final estimate. The reference is the translational ω_max, or referenceOmega where that
+/// is higher: a run forced to a smaller step than the translational one needs (solver.time_step)
+/// passes the frequency that step is stable for, so the inertia is scaled no more than that
+/// step needs (the scaling is not free: docs/solver.md). Power iteration converges to ω_max
+/// from below; `iterations` per estimate.
 StableStep estimateStableStep(ShellForces& forces, LumpedMass& mass, const ParticleModel& model,
                               const StressPoints& points, bool scaleRotationalInertia,
-                              int iterations = 40, double rotationalMargin = 1.0);
+                              int iterations = 40, double rotationalMargin = 1.0,
+                              double referenceOmega = 0.0);
 
 }  // namespace shiprk

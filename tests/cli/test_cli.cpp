@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <regex>
 #include <string>
 
 #include "cli/run_shiprk.hpp"
@@ -102,12 +103,6 @@ TEST(Cli, BadSceneGivesFileLineKey) {
   EXPECT_NE(o.output.find("thickness"), std::string::npos) << o.output;
 }
 
-// Issue #10: the reduced warship must set up (mesh, shape functions, stable step) so that it can
-// run in tests. It does not yet: the bow end of the side stringer (a 0.4 m web at 1.5 m
-// spacing) gets a negative lumped mass, and without the stringer the stable-step power iteration
-// converges to a negative eigenvalue (the linearised stiffness is not positive, at a stern
-// shell particle), so `shiprk run` refuses it with the "no stable step exists" message. Listed in
-// tests/known-gaps.cmake; docs/ship-models.md, "Status of the warship runs".
 // The reduced warship (1.5 m spacing, 5 ms) runs end to end: before the shell was split into
 // port and starboard at the keel and stem, its stiffness was not positive (no stable step).
 TEST(ShipModels, ReducedWarshipRunsAndTheBottomIsDepressedAmidships) {
@@ -142,4 +137,26 @@ TEST(ShipModels, ReducedWarshipRunsAndTheBottomIsDepressedAmidships) {
   EXPECT_NEAR(hole["centroid_m"][0].get<double>(), 71.0, 10.0);
   EXPECT_LT(hole["centroid_m"][2].get<double>(), 3.0);
   EXPECT_GT(hole["area_m2"].get<double>(), 1.0);
+}
+
+// The midship block of the warship (x_range between the bulkheads at 56 and 87 m) meshes and
+// sets up: its cut sets are found (clamped), and its forced step (the whole ship's) scales the
+// rotational inertia only as far as that step needs, so the run does not warn about it.
+TEST(ShipModels, MidshipBlockSetsUpAtTheShipsStep) {
+  const fs::path d = freshDir("midship_block");
+  const std::string scene =
+      std::string(SHIPRK_SOURCE_DIR) + "/ship-models/warship/warship-block.yaml";
+  const auto m = runShiprk("mesh " + scene + " -o " + d.string() + " -v");
+  ASSERT_EQ(m.status, 0) << m.output;
+  EXPECT_NE(m.output.find("block x = 56 … 87 m"), std::string::npos) << m.output;
+  EXPECT_NE(m.output.find("4 of 13 bulkheads"), std::string::npos) << m.output;
+  const auto r = runShiprk("run " + scene + " --model " + (d / "model.h5").string() + " -o " +
+                           d.string() + " -j 2 --check");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("× the forced one / safety_factor"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("WARNING"), std::string::npos) << r.output;
+  // Both cut rings clamped, 6 rows per particle (measured 3 228 rows).
+  std::smatch rows;
+  ASSERT_TRUE(std::regex_search(r.output, rows, std::regex("(\\d+) constraint rows"))) << r.output;
+  EXPECT_GT(std::stol(rows[1].str()), 1000) << r.output;
 }

@@ -143,11 +143,12 @@ int pieces(const ParticleModel& m, int comp) { return pieces(m, std::vector<int>
 
 /// Wigley half-breadth and its surface area ∫∫ √(1 + y_x² + y_z²) dx dz over both sides,
 /// by the midpoint rule on a 2000 × 2000 grid (error far below 1e-5 relative).
-double wigleyArea(double L, double B, double T) {
+double wigleyArea(double L, double B, double T, double x0, double x1) {
   const int n = 2000;
   double a = 0.0;
+  const double dx = (x1 - x0) / n;
   for (int i = 0; i < n; ++i) {
-    const double x = (i + 0.5) * L / n, xi = 2.0 * x / L - 1.0;
+    const double x = x0 + (i + 0.5) * dx, xi = 2.0 * x / L - 1.0;
     for (int k = 0; k < n; ++k) {
       const double z = (k + 0.5) * T / n, q = (T - z) / T;
       const double yx = 0.5 * B * (-2.0 * xi * 2.0 / L) * (1.0 - q * q);
@@ -155,8 +156,9 @@ double wigleyArea(double L, double B, double T) {
       a += std::sqrt(1.0 + yx * yx + yz * yz);
     }
   }
-  return 2.0 * a * (L / n) * (T / n);
+  return 2.0 * a * dx * (T / n);
 }
+double wigleyArea(double L, double B, double T) { return wigleyArea(L, B, T, 0.0, L); }
 
 TEST(Hull, WigleyAreaMatchesTheAnalyticSurface) {
   Scene s = sceneWith(0.5);
@@ -454,6 +456,117 @@ TEST(Hull, StiffenerKeysAreCheckedClearly) {
   g.params.numbers["web_height"] = 0.3;
   g.params.vectors["longitudinal_positions"] = {0.1};  // on the centre plane
   expectError(g, "longitudinal_positions");
+}
+
+// A block of the hull (x_range, the midship-block economy of docs/ship-models.md): only the
+// stations between the cuts are built; the bulkheads and frames inside keep their places (and
+// the bulkheads their names in bulkhead_positions); a bulkhead standing at a cut closes it, the
+// other cut stays open; the cut sets hold the edge particles of every member but the closing
+// bulkhead's plating.
+TEST(Hull, BlockBetweenTwoCutsKeepsOnlyItsMembers) {
+  Scene s = sceneWith(0.5);
+  auto g = wigleySpec();
+  g.params.vectors["deck_heights"] = {3.0, 6.25};
+  g.params.vectors["bulkhead_positions"] = {20.0, 30.0, 50.0, 70.0};
+  g.params.vectors["girder_positions"] = {0.0, 1.5};
+  g.params.vectors["frame_positions"] = {25.0, 40.0, 60.0};
+  g.params.numbers["frame_web_height"] = 0.5;
+  g.params.vectors["x_range"] = {30.0, 62.0};
+  s.geometry.push_back(g);
+  MeshReport rep;
+  ParticleModel m = buildModel(s, &rep);
+  for (const auto& h : rep.healed) std::cout << "[ healed ] " << h << "\n";
+  EXPECT_EQ(rep.connectedPieces, 1);
+  double xmin = 1e9, xmax = -1e9;
+  for (std::size_t i = 0; i < m.numParticles(); ++i)
+    xmin = std::min(xmin, m.x[i]), xmax = std::max(xmax, m.x[i]);
+  EXPECT_NEAR(xmin, 30.0, 1e-9);
+  EXPECT_NEAR(xmax, 62.0, 1e-9);
+  EXPECT_LT(m.componentIndex("hull.bulkhead_1"), 0);  // x = 20 m: outside
+  const int closing = m.componentIndex("hull.bulkhead_2");
+  ASSERT_GE(closing, 0);
+  EXPECT_GE(m.componentIndex("hull.bulkhead_3"), 0);
+  EXPECT_LT(m.componentIndex("hull.bulkhead_4"), 0);     // x = 70 m: outside
+  EXPECT_LT(m.componentIndex("hull.shell.transom"), 0);  // the aft cut is not the transom
+  EXPECT_GE(m.componentIndex("hull.frame_1"), 0);        // x = 40 and 60 m
+  EXPECT_GE(m.componentIndex("hull.frame_2"), 0);
+  EXPECT_LT(m.componentIndex("hull.frame_3"), 0);
+  for (const auto& c : m.components)
+    if (c.name.find("frame") != std::string::npos) {
+      double fx = 0.0;
+      int n = 0;
+      const int ci = m.componentIndex(c.name);
+      for (std::size_t i = 0; i < m.numParticles(); ++i)
+        if (m.membership(i, ci) >= 0) fx += m.x[i], ++n;
+      ASSERT_GT(n, 0);
+      EXPECT_TRUE(std::abs(fx / n - 40.0) < 1e-6 || std::abs(fx / n - 60.0) < 1e-6) << fx / n;
+    }
+  // The shell is the Wigley surface between the cuts.
+  const auto shell = named(m, "hull.shell");
+  const double exact = wigleyArea(100.0, 10.0, 6.25, 30.0, 62.0);
+  const double cells = componentArea(m, shell);
+  std::cout << "[ block ] " << m.numParticles() << " particles, shell " << cells << " m², analytic "
+            << exact << " m² (" << 100.0 * (cells / exact - 1.0) << " %)\n";
+  EXPECT_NEAR(cells, exact, 0.005 * exact);
+  // Closed aft: every shell particle in the cut is on the bulkhead's edge. Open forward: the
+  // shell's free edges off the deck edge all lie in the cut.
+  const auto& aft = m.particleSets.at("hull.aft_cut");
+  const auto& fwd = m.particleSets.at("hull.fwd_cut");
+  for (std::size_t i = 0; i < m.numParticles(); ++i)
+    if (memberK(m, i, shell) >= 0 && std::abs(m.x[i] - 30.0) < 1e-9) {
+      EXPECT_GE(m.membership(i, closing), 0) << "shell particle " << i << " in the aft cut";
+    }
+  std::size_t freeOff = 0, freeInCut = 0;
+  const std::set<int> fwdSet(fwd.begin(), fwd.end());
+  for (const auto& [i, j] : freeEdges(m, shell)) {
+    if (std::abs(m.z[i] - 6.25) < 1e-6 && std::abs(m.z[j] - 6.25) < 1e-6) continue;
+    if (fwdSet.count(i) && fwdSet.count(j))
+      ++freeInCut;
+    else if (std::abs(m.x[i] - 30.0) > 1e-9 || std::abs(m.x[j] - 30.0) > 1e-9)
+      ++freeOff;
+  }
+  EXPECT_GT(freeInCut, 20u);
+  EXPECT_EQ(freeOff, 0u);
+  // The cut sets: in their planes; the closing bulkhead's plating is left out of the aft one
+  // (its edge, shared with the shell, decks and girders, is in).
+  ASSERT_FALSE(aft.empty());
+  ASSERT_FALSE(fwd.empty());
+  std::size_t edge = 0;
+  for (int i : aft) {
+    EXPECT_NEAR(m.x[i], 30.0, 1e-9);
+    bool other = false;
+    for (std::size_t c = 0; c < m.components.size(); ++c)
+      other = other || (static_cast<int>(c) != closing && m.membership(i, c) >= 0);
+    EXPECT_TRUE(other) << "aft_cut particle " << i << " is only on the closing bulkhead";
+    edge += m.membership(i, closing) >= 0;
+  }
+  EXPECT_EQ(edge, aft.size());  // the cut is closed: all its member edges are on the bulkhead
+  for (int i : fwd) EXPECT_NEAR(m.x[i], 62.0, 1e-9);
+  std::size_t closingParticles = 0;
+  for (std::size_t i = 0; i < m.numParticles(); ++i)
+    closingParticles += m.membership(i, closing) >= 0;
+  EXPECT_LT(aft.size(), closingParticles / 2);
+}
+
+TEST(Hull, BlockKeysAreCheckedClearly) {
+  auto expectError = [](const std::vector<double>& range, const std::string& what) {
+    Scene s = sceneWith(0.5);
+    auto g = wigleySpec();
+    g.params.vectors["deck_heights"] = {6.25};
+    g.params.vectors["x_range"] = range;
+    s.geometry.push_back(g);
+    try {
+      buildModel(s);
+      ADD_FAILURE() << "accepted x_range " << range.front() << " … " << range.back();
+    } catch (const Error& e) {
+      const std::string msg = e.what();
+      EXPECT_NE(msg.find("x_range"), std::string::npos) << msg;
+      EXPECT_NE(msg.find(what), std::string::npos) << msg;
+    }
+  };
+  expectError({62.0, 30.0}, "x_aft < x_fwd");
+  expectError({30.0, 30.5}, "less than two spacings");
+  expectError({120.0, 150.0}, "misses the hull");
 }
 
 /// Writes the Wigley form (L 100, B 10, T 6.25 m, wall-sided up to 8 m) as an offsets table:

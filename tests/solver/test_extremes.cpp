@@ -241,6 +241,23 @@ TEST(Extremes, VeryThinPlateStableStepAndEnergy) {
   EXPECT_NEAR(am.inertiaScale / as.inertiaScale, 4.0, 4.0 * 1e-9);
   EXPECT_GE(am.critical, as.critical);
   EXPECT_LT(am.critical, 1.1 * as.critical);
+  // A forced step below the one the translational modes need (solver.time_step) scales the
+  // inertia only as far as that step needs: the reference frequency 2 × ω_t (half the step)
+  // gives a quarter of the scale, and the fibers stay at 1/margin of it; a reference below ω_t
+  // changes nothing.
+  {
+    ShellModel shell(sc, thin);
+    const StableStep half = estimateStableStep(*shell.forces, shell.mass, thin, shell.points, true,
+                                               40, 2.0, 2.0 * am.omegaTranslational);
+    std::printf("forced half step: inertia x %.4e (x %.4f of the own step's), dt %.4e s\n",
+                half.inertiaScale, half.inertiaScale / am.inertiaScale, half.critical);
+    EXPECT_NEAR(half.inertiaScale / am.inertiaScale, 0.25, 1e-9);
+    EXPECT_NEAR(shell.mass.inertiaScale, half.inertiaScale, 0.0);
+    EXPECT_GT(half.critical, 0.5 * am.critical);  // still stable at half the own step
+    const StableStep below = estimateStableStep(*shell.forces, shell.mass, thin, shell.points, true,
+                                                40, 2.0, 0.5 * am.omegaTranslational);
+    EXPECT_NEAR(below.inertiaScale / am.inertiaScale, 1.0, 1e-9);
+  }
   const auto rm = runSteps(sc, thin, 10000, "extreme_thin_margin_09", 0.9);
   std::printf("margin 2: energy error %.3e (margin 1: %.3e)\n", rm.energyError, r.full.energyError);
   EXPECT_TRUE(rm.finite);
