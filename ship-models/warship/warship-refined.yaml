@@ -59,7 +59,7 @@ output:
     - {name: bilge, position: [71.0, 9.0, 1.0]}
 # Rotational inertia scaling (docs/solver.md): without it the 7 mm plating's fiber rotation sets
 # a stable step of about 1.4e-6 s; with it the step follows the translational one (1.4e-5 s;
-# the seed's 1e-5 s would do too, but the step is left to the solver: 0.9 x stable).
+# the seed's 1e-5 s would do too; warship.yaml leaves the step to the solver: 0.9 x stable).
 # Margin 2: the inertia is scaled 4x further, so that the fiber modes sit at half the
 # translational frequency. With margin 1 (fiber modes at the step's limit) the cells that the
 # blast crushes, whose transverse-shear stiffness grows as they shrink, went unstable in their
@@ -68,5 +68,10 @@ output:
 # Integration correction off: its set-up (a CG solve whose iterations grow with N) did not
 # finish in 20 minutes on this model (docs/performance.md, issue #9); the plain centroid rule
 # is what the seed used.
-solver: {analysis: dynamic, end_time: 0.03, rotational_inertia_scaling: true,
+# The step is forced to the whole ship's (1.33e-5 s, set there by the fine bow) so that the
+# rotational inertia is scaled alike (452x against 451x). At its own stable step (3.07e-5 s,
+# 2.3x cheaper again) it would be scaled 2417x, the fibers' radius of gyration 0.26 spacings
+# (the solver warns), and its torn area 13 % smaller at 30 ms (docs/ship-models.md "Scene
+# economy", docs/solver.md "Rotational inertia scaling: what it changes").
+solver: {analysis: dynamic, end_time: 0.03, time_step: 1.33e-5, rotational_inertia_scaling: true,
          rotational_inertia_margin: 2, integration_correction: false}

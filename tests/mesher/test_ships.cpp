@@ -874,7 +874,22 @@ TEST(ShipScenes, WarshipVariantsDifferFromTheFullSceneInOneChoiceEach) {
   EXPECT_EQ(full.geometry[0].params.vectors.at("frame_positions").size(), 7u);
   const auto it = noFrames.geometry[0].params.vectors.find("frame_positions");
   EXPECT_TRUE(it == noFrames.geometry[0].params.vectors.end() || it->second.empty());
-  for (const Scene* s : {&fsi, &refined, &noFrames}) {
+  // The block: the full hull cut to 56 … 87 m, clamped at both cuts. Block and refined scene
+  // force the full ship's step (its rotational inertia scaling); the full scene leaves it.
+  const Scene block = parseScene(model("warship/warship-block.yaml"));
+  ASSERT_EQ(block.geometry.size(), 1u);
+  EXPECT_EQ(block.geometry[0].params.vectors.at("x_range"), (std::vector<double>{56.0, 87.0}));
+  EXPECT_FALSE(full.geometry[0].params.vectors.count("x_range"));
+  ASSERT_EQ(block.boundaries.size(), 2u);
+  EXPECT_EQ(block.boundaries[0].type, "clamped");
+  EXPECT_EQ(block.boundaries[0].region.set, "ship.aft_cut");
+  EXPECT_EQ(block.boundaries[1].region.set, "ship.fwd_cut");
+  EXPECT_FALSE(full.solver.timeStep.has_value());
+  ASSERT_TRUE(block.solver.timeStep.has_value());
+  ASSERT_TRUE(refined.solver.timeStep.has_value());
+  EXPECT_DOUBLE_EQ(*block.solver.timeStep, 1.33e-5);
+  EXPECT_DOUBLE_EQ(*refined.solver.timeStep, 1.33e-5);
+  for (const Scene* s : {&fsi, &refined, &noFrames, &block}) {
     ASSERT_EQ(s->geometry.size(), 1u);
     EXPECT_EQ(s->geometry[0].params.string("form", ""), "dtmb5415");
     EXPECT_EQ(s->loads[0].params.number("charge_mass", 0), 100.0);
