@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <iostream>
 #include <limits>
+#include <map>
 
 #include "checkpoint.hpp"
 #include "erosion.hpp"
@@ -444,6 +445,35 @@ void RunOutput::close(RunInfo& info, const Energies& e) {
 // --- the explicit loop -------------------------------------------------------------------------
 
 namespace {
+
+/// Where the hourglass work went, for the last progress line: the energy still stored in the
+/// resultants (in torn stress points, which keep theirs as dissipated, and in live ones, by
+/// component) and the rest, dissipated by the tangent-scaled loading. Empty without hourglass
+/// work. It answers "which points hold the hourglass energy" (docs/ship-models.md, warship).
+std::string hourglassBreakdown(const ShellModel& shell, const ShellState& state, double work,
+                               int nz) {
+  std::vector<double> perPoint;
+  const double stored = shell.forces->hourglassStoredEnergy(state, &perPoint);
+  if (!(std::abs(work) > 0.0) || !(stored > 0.0)) return "";
+  double eroded = 0.0;
+  std::map<int, double> live;
+  for (std::size_t s = 0; s < perPoint.size(); ++s) {
+    if (isEroded(shell.forces->material(s), state.material, s, nz))
+      eroded += perPoint[s];
+    else
+      live[shell.points.component[s]] += perPoint[s];
+  }
+  std::vector<std::pair<double, int>> byComp;
+  for (const auto& [c, v] : live) byComp.push_back({v, c});
+  std::sort(byComp.rbegin(), byComp.rend());
+  std::string out = "hourglass work " + num(work) + " J: stored " + num(stored) + " J (" +
+                    num(eroded) + " J in torn stress points, " + num(stored - eroded) +
+                    " J in live ones";
+  for (std::size_t k = 0; k < byComp.size() && k < 3; ++k)
+    out += std::string(k ? ", " : ": ") + num(100.0 * byComp[k].first / (stored - eroded)) +
+           " % in '" + shell.model.components[byComp[k].second].name + "'";
+  return out + "), " + num(work - stored) + " J dissipated by the tangent-scaled loading";
+}
 
 /// Scaled radius of gyration (mass-weighted RMS, in local spacings) above which a run warns:
 /// set from the warship measurements of docs/solver.md "Rotational inertia scaling".
@@ -970,6 +1000,9 @@ RunInfo runAnalysis(const Scene& scene, const ParticleModel& model, const RunOpt
     std::filesystem::remove(cpPath + ".tmp", ec);  // left by a run killed while writing one
     if (!output.spoolDir().empty()) std::filesystem::remove_all(output.spoolDir(), ec);
   }
+  if (const std::string h = hourglassBreakdown(shell, state, e.hourglass, ctl.thicknessPoints);
+      !h.empty())
+    output.progress(h);
   output.progress("done: " + std::to_string(nsteps) + " steps in " + clock(info.wallSeconds) +
                   ", energy imbalance " + num(100.0 * info.energyImbalance) + "%" +
                   (erodedNote().empty() ? "" : ", " + erodedNote()));

@@ -363,17 +363,22 @@ void ShellForces::tangents(const std::vector<double>& x, std::size_t s, double x
   }
 }
 
-double ShellForces::hourglassStoredEnergy(const ShellState& state) const {
+double ShellForces::hourglassStoredEnergy(const ShellState& state,
+                                          std::vector<double>* perPoint) const {
+  if (perPoint) perPoint->assign(points_.size(), 0.0);
   if (hgStiffness_.empty() || state.hourglass.size() != kHourglassResultants * points_.size())
     return 0.0;
   double e = 0.0;
   for (std::size_t s = 0; s < points_.size(); ++s) {
     const double* k = &hgStiffness_[3 * s];
     const double kk[kHourglassResultants] = {k[0], k[0], k[1], k[2], k[2]};
+    double es = 0.0;
     for (int c = 0; c < kHourglassResultants; ++c) {
       const double r = state.hourglass[kHourglassResultants * s + c];
-      if (kk[c] > 0.0) e += 0.5 * r * r / kk[c];
+      if (kk[c] > 0.0) es += 0.5 * r * r / kk[c];
     }
+    if (perPoint) (*perPoint)[s] = es;
+    e += es;
   }
   return e;
 }

@@ -85,7 +85,9 @@ class ShellForces {
   /// cell-corner k follows the current cell), 0 otherwise. The hourglass work of the steps less
   /// this is what the tangent-scaled loading dissipated; it is never negative for a control that
   /// makes no energy (test Hourglass.ElasticShearLoopOfACrumpledPlateClosesTheHourglassBalance).
-  double hourglassStoredEnergy(const ShellState& state) const;
+  /// With perPoint, also each stress point's share (resized to the number of points).
+  double hourglassStoredEnergy(const ShellState& state,
+                               std::vector<double>* perPoint = nullptr) const;
 
   /// Mid-surface tangents x,ξ and x,η at stress point s for the positions x (3N).
   void tangents(const std::vector<double>& x, std::size_t s, double xxi[3], double xeta[3]) const;

@@ -800,6 +800,20 @@ TEST(Hourglass, ElasticShearLoopOfACrumpledPlateClosesTheHourglassBalance) {
   EXPECT_NEAR(crumpled, crumpleWork, 1e-9 * crumpleWork);
   EXPECT_GT(std::fabs(stored - crumpled), 1e-3 * crumpled);  // the loop did change the resultants
   EXPECT_NEAR(work, stored, 1e-9 * crumpleWork);
+  // The per-point shares (the run's closing "hourglass work …" line) add up to the total and are
+  // never negative; the crumpled interior holds them, not only the edges.
+  std::vector<double> perPoint;
+  EXPECT_DOUBLE_EQ(plate.forces.hourglassStoredEnergy(plate.state, &perPoint), stored);
+  ASSERT_EQ(perPoint.size(), plate.points.size());
+  double sum = 0.0;
+  std::size_t holding = 0;
+  for (double e : perPoint) {
+    EXPECT_GE(e, 0.0);
+    sum += e;
+    holding += e > 1e-6 * stored;
+  }
+  EXPECT_NEAR(sum, stored, 1e-12 * stored);
+  EXPECT_GT(holding, perPoint.size() / 2);
 }
 
 }  // namespace
