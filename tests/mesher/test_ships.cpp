@@ -705,9 +705,11 @@ std::string model(const std::string& rel) {
 }
 
 TEST(ShipScenes, AllParse) {
-  for (const char* f : {"warship/warship.yaml", "warship/warship-reduced.yaml", "cabin/cabin.yaml",
-                        "cabin/cabin-20mm.yaml", "cabin/cabin-15mm.yaml", "cabin/cabin-10mm.yaml",
-                        "cabin/cabin-8mm.yaml"}) {
+  for (const char* f :
+       {"warship/warship.yaml", "warship/warship-reduced.yaml", "warship/warship-fsi.yaml",
+        "warship/warship-refined.yaml", "warship/warship-no-frames.yaml",
+        "warship/warship-block.yaml", "cabin/cabin.yaml", "cabin/cabin-20mm.yaml",
+        "cabin/cabin-15mm.yaml", "cabin/cabin-10mm.yaml", "cabin/cabin-8mm.yaml"}) {
     Scene s;
     ASSERT_NO_THROW(s = parseScene(model(f))) << f;
     ASSERT_EQ(s.geometry.size(), 1u) << f;
