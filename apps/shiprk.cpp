@@ -452,9 +452,10 @@ int main(int argc, char** argv) {
       ->add_option("--values", studyOpt.values,
                    "settings, coarse to fine (default: the scene's spacing x 2, 1.5, 1, 0.75)")
       ->delimiter(',');
-  study->add_option("--output", studyOpt.outputs,
-                    "what to compare: GAUGE:peak, GAUGE:final, energy, damage (comma-separated; "
-                    "default: first gauge's peak and final, energy)");
+  study->add_option(
+      "--output", studyOpt.outputs,
+      "what to compare: GAUGE:peak, GAUGE:final, energy, damage, holes, plastic (comma-separated; "
+      "default: first gauge's peak and final, energy)");
   study->add_option("--reference", studyOpt.referenceCsv,
                     "reference curve CSV (time_s, value) for the first gauge's peak and final");
   study->add_option("--tolerance", studyTolerance, "accepted error, percent")

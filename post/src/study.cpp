@@ -53,13 +53,16 @@ std::string keyUnit(const std::string& key) {
 /// Unit suffix of an output's value column.
 std::string outputUnit(const StudyOutput& o) {
   if (o.kind == "energy") return "_pct";
-  if (o.kind == "damage") return "_m2";
+  if (o.kind == "damage" || o.kind == "holes") return "_m2";
+  if (o.kind == "plastic") return "_J";
   return "_m";
 }
 
 std::string columnStem(const StudyOutput& o) {
   if (o.kind == "energy") return "energy_imbalance";
   if (o.kind == "damage") return "damage_area";
+  if (o.kind == "holes") return "torn_area";
+  if (o.kind == "plastic") return "plastic_work";
   return post::fileSafe(o.gauge) + "_" + o.kind;
 }
 
@@ -164,8 +167,9 @@ std::vector<StudyOutput> parseStudyOutputs(const std::string& spec) {
     const auto colon = item.find(':');
     if (colon == std::string::npos) {
       o.kind = item;
-      if (o.kind != "energy" && o.kind != "damage")
-        throw Error("--output '" + item + "': expected GAUGE:peak, GAUGE:final, energy or damage");
+      if (o.kind != "energy" && o.kind != "damage" && o.kind != "holes" && o.kind != "plastic")
+        throw Error("--output '" + item +
+                    "': expected GAUGE:peak, GAUGE:final, energy, damage, holes or plastic");
     } else {
       o.gauge = item.substr(0, colon);
       o.kind = item.substr(colon + 1);
@@ -194,6 +198,15 @@ void measureOutputs(const std::string& resultsPath, const std::vector<StudyOutpu
       if (!last) last = reader.frame(reader.numFrames() - 1);
       const auto regions = findDamageRegions(reader.model(), *last, 0.0);
       point.measured[k] = regions.empty() ? 0.0 : regions.front().area;
+    } else if (o.kind == "holes") {  // every torn region: tears merge differently run to run
+      if (reader.numFrames() == 0) throw Error(resultsPath + ": no frames, cannot measure holes");
+      if (!last) last = reader.frame(reader.numFrames() - 1);
+      double torn = 0.0;
+      for (const auto& hole : findHoles(reader.model(), *last)) torn += hole.area;
+      point.measured[k] = torn;
+    } else if (o.kind == "plastic") {
+      if (h.plasticDissipation.empty()) throw Error(resultsPath + ": no history samples");
+      point.measured[k] = h.plasticDissipation.back();
     } else {
       const auto it = std::find(h.gaugeNames.begin(), h.gaugeNames.end(), o.gauge);
       if (it == h.gaugeNames.end()) {
@@ -509,7 +522,10 @@ StudyReport runStudy(const StudyOptions& opt, const StudyRunner& runner) {
     << std::setw(10) << "particles" << std::setw(9) << "stress" << std::setw(8) << "steps"
     << std::setw(10) << "wall s";
   for (const auto& o : report.outputs) {
-    const std::string unit = o.kind == "energy" ? " %" : (o.kind == "damage" ? " m2" : " mm");
+    const std::string unit = o.kind == "energy"                        ? " %"
+                             : o.kind == "damage" || o.kind == "holes" ? " m2"
+                             : o.kind == "plastic"                     ? " MJ"
+                                                                       : " mm";
     t << std::setw(16) << (o.label() + unit) << std::setw(9) << "err %";
   }
   t << std::setw(9) << "max %"
@@ -520,8 +536,8 @@ StudyReport runStudy(const StudyOptions& opt, const StudyRunner& runner) {
       << p.particles << std::setw(9) << p.stressPoints << std::setw(8) << p.steps << std::setw(10)
       << number(p.wallSeconds, 4);
     for (std::size_t k = 0; k < report.outputs.size(); ++k) {
-      const double scale =
-          report.outputs[k].kind == "peak" || report.outputs[k].kind == "final" ? 1e3 : 1.0;
+      const std::string& kind = report.outputs[k].kind;
+      const double scale = kind == "peak" || kind == "final" ? 1e3 : kind == "plastic" ? 1e-6 : 1.0;
       std::string v = number(p.measured[k] * scale, 5);
       if (report.outputs[k].kind == "peak") v += " @" + number(p.peakTime[k] * 1e3, 3) + "ms";
       t << std::setw(16) << v << std::setw(9)

@@ -89,6 +89,27 @@ TEST(CliStudy, ThreeCoarseSpacingsGiveTheDocumentedTable) {
   }
 }
 
+// The tearing and plastic-work outputs (the rotational-inertia study of docs/solver.md uses
+// them): the plate yields (2.07 MPa on 6.35 mm of aluminium) and has no failure strain, so its
+// plastic work is positive and it tears nowhere.
+TEST(CliStudy, PlasticWorkAndTornAreaOutputs) {
+  const fs::path d = fs::temp_directory_path() / "shiprk_cli_study_plastic";
+  fs::remove_all(d);
+  const auto r = shiprkStudy(
+      kScene + " --values 0.0635,0.04233333 --output plastic,holes -j 1 -o " + d.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("plastic MJ"), std::string::npos) << r.output;
+  const auto rows = readCsv(d / "study.csv");
+  ASSERT_EQ(rows.size(), 3u);
+  ASSERT_GE(rows[0].size(), 10u);
+  EXPECT_EQ(rows[0][6], "plastic_work_J");
+  EXPECT_EQ(rows[0][8], "torn_area_m2");
+  for (std::size_t i = 1; i < rows.size(); ++i) {
+    EXPECT_GT(std::stod(rows[i][6]), 0.0) << "the plate yields";
+    EXPECT_EQ(std::stod(rows[i][8]), 0.0) << "no failure strain, no hole";
+  }
+}
+
 TEST(CliStudy, BadKeyAndBadValueAreClearErrors) {
   const fs::path d = fs::temp_directory_path() / "shiprk_cli_study_bad";
   const auto a = shiprkStudy(kScene + " --key title.x --values 1,2 -o " + d.string());

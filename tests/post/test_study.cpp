@@ -136,6 +136,11 @@ TEST(StudyOptionsParse, OutputsAndTolerance) {
   EXPECT_EQ(o[0].kind, "peak");
   EXPECT_EQ(o[1].label(), "centre:final");
   EXPECT_EQ(o[2].label(), "energy");
+  const auto more = parseStudyOutputs("holes,plastic");
+  ASSERT_EQ(more.size(), 2u);
+  EXPECT_EQ(more[0].label(), "holes");
+  EXPECT_EQ(more[1].label(), "plastic");
+  EXPECT_THROW(parseStudyOutputs("torn"), Error);
   EXPECT_THROW(parseStudyOutputs("centre:max"), Error);
   EXPECT_THROW(parseStudyOutputs("peak"), Error);
   EXPECT_THROW(parseStudyOutputs(""), Error);

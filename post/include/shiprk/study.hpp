@@ -30,7 +30,8 @@ struct StudyOutput {
   std::string kind;
   std::string label() const { return gauge.empty() ? kind : gauge + ":" + kind; }
 };
-/// Parses "centre:peak,centre:final,energy,damage". Throws shiprk::Error on an unknown kind.
+/// Parses "centre:peak,centre:final,energy,damage,holes,plastic". Throws shiprk::Error on an
+/// unknown kind.
 std::vector<StudyOutput> parseStudyOutputs(const std::string& spec);
 
 /// What one setting cost and gave.
