@@ -233,7 +233,8 @@ TEST(Extremes, VeryThinPlateStableStepAndEnergy) {
   // scale grows by margin², the step does not fall (it rises a little: at margin 1 the fiber
   // modes coupled with the translational ones lifted the full ω_max; measured +4.5%), and the
   // fiber modes' error term (ωΔt)² falls: the energy error of the same free vibration drops
-  // (measured 0.047 against 0.075).
+  // (measured 0.047 against 0.094 in session 7; 0.075 when the test was written, f6c3ab4: the
+  // margin-1 run has drifted towards the 0.10 bound above with the later hourglass changes).
   sc.solver.rotationalInertiaMargin = 2.0;
   const StableStep am = stepParts(sc, thin);
   std::printf("margin 2: inertia x %.4e (x %.4f of margin 1), dt %.4e s\n", am.inertiaScale,
