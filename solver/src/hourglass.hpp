@@ -152,20 +152,54 @@ struct HourglassMomentFree {
   double centre[3] = {0, 0, 0};
   double J[3][3] = {{0, 0, 0}, {0, 0, 0}, {0, 0, 0}};
   int count = 0;
+  double wsum = 0.0;
+  // Weights w(x) = (1 − |x − p0|²/r²)², p0 the stencil's centroid and r 1.25 × its farthest
+  // point: the correction forces −w α × d, the torque J_w α with J_w = Σ w (|d|² I − d ⊗ d)
+  // about the weighted centre, and the spin ω_w = J_w⁻¹ Σ w d × v. Still exact for a rigid
+  // motion and energy-consistent (the rate uses the same ω_w: stencilHourglassRate), but the
+  // spin is that of the stencil's middle, near the stress point, not the least-squares spin
+  // of all its points. Why: on the curved, strongly turning stencils of the §4.4 hemisphere
+  // the unweighted spin put the meshes 6.9 % and the load orientations 4.6 % apart
+  // (criteria 5 % and 2 %); weighted, 2.5 % and 1.2 % (docs/validation.md).
+  bool weighted = false;
+  double p0[3] = {0, 0, 0}, r2max = 1.0;
+  double weight(const double x[3]) const {
+    if (!weighted) return 1.0;
+    double r2 = 0.0;
+    for (int d = 0; d < 3; ++d) r2 += (x[d] - p0[d]) * (x[d] - p0[d]);
+    const double u = 1.0 - r2 / r2max;
+    return u > 0.0 ? u * u : 0.0;
+  }
+  void setWeights(const double* X, const int* particles, int n) {
+    weighted = true;
+    for (int d = 0; d < 3; ++d) p0[d] = 0.0;
+    for (int i = 0; i < n; ++i)
+      for (int d = 0; d < 3; ++d) p0[d] += X[3 * particles[i] + d] / n;
+    double m = 0.0;
+    for (int i = 0; i < n; ++i) {
+      double r2 = 0.0;
+      for (int d = 0; d < 3; ++d)
+        r2 += (X[3 * particles[i] + d] - p0[d]) * (X[3 * particles[i] + d] - p0[d]);
+      m = std::max(m, r2);
+    }
+    r2max = 1.5625 * m + 1e-300;
+  }
 
   void addPoint(const double x[3]) {
-    for (int d = 0; d < 3; ++d) centre[d] += x[d];
+    const double w = weight(x);
+    for (int d = 0; d < 3; ++d) centre[d] += w * x[d];
     for (int a = 0; a < 3; ++a)
-      for (int b = 0; b < 3; ++b) J[a][b] += x[a] * x[b];  // second moments about the origin
+      for (int b = 0; b < 3; ++b) J[a][b] += w * x[a] * x[b];  // second moments about the origin
+    wsum += w;
     ++count;
   }
   /// After all points: J about the centre (parallel axes) in the inertia form.
   bool finish() {
     if (count < 3) return false;
-    for (int d = 0; d < 3; ++d) centre[d] /= count;
+    for (int d = 0; d < 3; ++d) centre[d] /= wsum;
     double S[3][3];
     for (int a = 0; a < 3; ++a)
-      for (int b = 0; b < 3; ++b) S[a][b] = J[a][b] - count * centre[a] * centre[b];
+      for (int b = 0; b < 3; ++b) S[a][b] = J[a][b] - wsum * centre[a] * centre[b];
     const double tr = S[0][0] + S[1][1] + S[2][2];
     for (int a = 0; a < 3; ++a)
       for (int b = 0; b < 3; ++b) J[a][b] = (a == b ? tr : 0.0) - S[a][b];
@@ -194,8 +228,8 @@ struct HourglassMomentFree {
                          H[0] * F[1] - H[1] * F[0]};
     return solve(m, a);
   }
-  /// The stencil's rigid spin ω_s = J⁻¹ Σ d_I × v_I (the least-squares rigid rotation of its
-  /// points x_I with velocities v_I; exact for a rigid motion). The moment-free correction's power
+  /// The stencil's rigid spin ω_s = J⁻¹ Σ w_I d_I × v_I (the weighted least-squares rigid
+  /// rotation of its points x_I with velocities v_I; exact for a rigid motion). The moment-free correction's power
   /// is −(H × F)·ω_s, so the corotational rate of H must use this spin, not the stress point's
   /// frame: stencilHourglassRate. False (ω_s = 0) for a degenerate stencil.
   bool spin(const double* X, const double* V, const int* particles, int n, double w[3]) const {
@@ -204,18 +238,20 @@ struct HourglassMomentFree {
       const double* x = &X[3 * particles[i]];
       const double* v = &V[3 * particles[i]];
       const double d[3] = {x[0] - centre[0], x[1] - centre[1], x[2] - centre[2]};
-      L[0] += d[1] * v[2] - d[2] * v[1];
-      L[1] += d[2] * v[0] - d[0] * v[2];
-      L[2] += d[0] * v[1] - d[1] * v[0];
+      const double wi = weight(x);
+      L[0] += wi * (d[1] * v[2] - d[2] * v[1]);
+      L[1] += wi * (d[2] * v[0] - d[0] * v[2]);
+      L[2] += wi * (d[0] * v[1] - d[1] * v[0]);
     }
     return solve(L, w);
   }
   /// The correction force −α × (x − x̄) at a stencil point x.
   void force(const double a[3], const double x[3], double f[3]) const {
     const double d[3] = {x[0] - centre[0], x[1] - centre[1], x[2] - centre[2]};
-    f[0] = -(a[1] * d[2] - a[2] * d[1]);
-    f[1] = -(a[2] * d[0] - a[0] * d[2]);
-    f[2] = -(a[0] * d[1] - a[1] * d[0]);
+    const double w = weight(x);
+    f[0] = -w * (a[1] * d[2] - a[2] * d[1]);
+    f[1] = -w * (a[2] * d[0] - a[0] * d[2]);
+    f[2] = -w * (a[0] * d[1] - a[1] * d[0]);
   }
 };
 

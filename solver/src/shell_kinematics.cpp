@@ -143,6 +143,9 @@ double hourglassUpdate(bool linear, double dt, const double q[3][3], const doubl
   for (int d = 0; d < 3; ++d) Hmid[d] = H[d] - 0.5 * dt * Hv[d];
   bool stencilSpin = false;
   if (!linear) {
+    // Reproducing stencils (all neighbours, two spacings across) are weighted towards their
+    // middle; the four corners of a cell are not (hourglass.hpp, HourglassMomentFree::setWeights).
+    if (count > 4) mf.setWeights(X, particles, count);
     for (int i = 0; i < count; ++i) mf.addPoint(&X[3 * particles[i]]);
     stencilSpin = mf.finish() && mf.spin(X, V, particles, count, spin);
   }
