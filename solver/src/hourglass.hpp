@@ -160,7 +160,7 @@ struct HourglassMomentFree {
   // spin is that of the stencil's middle, near the stress point, not the least-squares spin
   // of all its points. Why: on the curved, strongly turning stencils of the §4.4 hemisphere
   // the unweighted spin put the meshes 6.9 % and the load orientations 4.6 % apart
-  // (criteria 5 % and 2 %); weighted, 2.5 % and 1.2 % (docs/validation.md).
+  // (criteria 5 % and 2 %); weighted, 2.5 % and 1.2 % at 30 F0 (docs/validation.md).
   bool weighted = false;
   double p0[3] = {0, 0, 0}, r2max = 1.0;
   double weight(const double x[3]) const {
@@ -229,9 +229,9 @@ struct HourglassMomentFree {
     return solve(m, a);
   }
   /// The stencil's rigid spin ω_s = J⁻¹ Σ w_I d_I × v_I (the weighted least-squares rigid
-  /// rotation of its points x_I with velocities v_I; exact for a rigid motion). The moment-free correction's power
-  /// is −(H × F)·ω_s, so the corotational rate of H must use this spin, not the stress point's
-  /// frame: stencilHourglassRate. False (ω_s = 0) for a degenerate stencil.
+  /// rotation of its points x_I with velocities v_I; exact for a rigid motion). The moment-free
+  /// correction's power is −(H × F)·ω_s, so the corotational rate of H must use this spin, not the
+  /// stress point's frame: stencilHourglassRate. False (ω_s = 0) for a degenerate stencil.
   bool spin(const double* X, const double* V, const int* particles, int n, double w[3]) const {
     double L[3] = {0, 0, 0};
     for (int i = 0; i < n; ++i) {
