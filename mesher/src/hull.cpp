@@ -22,7 +22,6 @@
 #include <map>
 #include <set>
 #include <sstream>
-#include <tuple>
 
 #include "generators.hpp"
 #include "shiprk/error.hpp"
@@ -824,6 +823,12 @@ Part makeHull(const GeometrySpec& g, const SourceContext& ctx) {
   for (std::size_t k = 0; k < bulkheads.size(); ++k)
     if (bulkheads[k] > blockX0 - xTol && bulkheads[k] < blockX1 + xTol)
       bulkheadX.push_back(bulkheads[k]), bulkheadNo.push_back(k);
+  struct Cut {
+    double x;
+    const char* set;
+    int closing = -1;  ///< index into bulkheadX of the bulkhead standing at the cut, or -1
+  };
+  std::vector<Cut> blockCuts;
   if (block) {
     const double xLast = lines.sections.back().x;
     if (!(blockX0 < xLast - h && blockX1 > xAft + h))
@@ -832,6 +837,11 @@ Part makeHull(const GeometrySpec& g, const SourceContext& ctx) {
                fmt(xAft) + " … " + fmt(xLast) + " m)");
     cutAft = blockX0 > xAft + xTol;
     cutFwd = blockX1 < xFwd - xTol;
+    if (cutAft) blockCuts.push_back({blockX0, ".aft_cut"});
+    if (cutFwd) blockCuts.push_back({blockX1, ".fwd_cut"});
+    for (Cut& c : blockCuts)
+      for (std::size_t k = 0; k < bulkheadX.size(); ++k)
+        if (std::abs(bulkheadX[k] - c.x) < xTol) c.closing = static_cast<int>(k);
     if (cutFwd && blockX1 > xLast + xTol)
       fail(p, "x_range",
            "x_fwd = " + fmt(blockX1) + " m lies in the bow closure (" + fmt(xLast) + " … " +
@@ -851,14 +861,10 @@ Part makeHull(const GeometrySpec& g, const SourceContext& ctx) {
       << fmt(cutFwd ? lines.sections.back().x : xFwd) << " m of the hull's " << fmt(xAft) << " … "
       << fmt(xFwd) << " m (" << lines.sections.size() << " of " << all << " stations, "
       << bulkheadX.size() << " of " << bulkheads.size() << " bulkheads)";
-    for (const auto& [cut, x, set] :
-         {std::tuple{cutAft, blockX0, ".aft_cut"}, std::tuple{cutFwd, blockX1, ".fwd_cut"}})
-      if (cut) {
-        const bool closed = std::any_of(bulkheadX.begin(), bulkheadX.end(),
-                                        [&](double b) { return std::abs(b - x) < xTol; });
-        n << "; cut at x = " << fmt(x) << " m " << (closed ? "closed by its bulkhead" : "open")
-          << ", its edge particles in set " << g.name << set;
-      }
+    for (const Cut& c : blockCuts)
+      n << "; cut at x = " << fmt(c.x) << " m "
+        << (c.closing >= 0 ? "closed by its bulkhead" : "open") << ", its edge particles in set "
+        << g.name << c.set;
     lines.notes.push_back(n.str());
     std::vector<double> inside;
     for (double x : frames)
@@ -1681,19 +1687,14 @@ Part makeHull(const GeometrySpec& g, const SourceContext& ctx) {
                        [o](const Vec3& x) { return std::abs(x[1] - o[1]); }, false});
   // The cuts of a block: every member's particles in the cut plane except those of a bulkhead
   // standing there (its edge, shared with the shell, decks and girders, is in).
-  for (const auto& [cut, x, set] :
-       {std::tuple{cutAft, blockX0, ".aft_cut"}, std::tuple{cutFwd, blockX1, ".fwd_cut"}}) {
-    if (!cut) continue;
+  for (const Cut& cut : blockCuts) {
+    const int skip = cut.closing >= 0 ? bulkComp[cut.closing] : -1;
     std::vector<int> comps;
-    for (int c = 0; c < static_cast<int>(part.components.size()); ++c) {
-      bool endBulkhead = false;
-      for (std::size_t k = 0; k < bulkheadX.size(); ++k)
-        endBulkhead = endBulkhead || (bulkComp[k] == c && std::abs(bulkheadX[k] - x) < xTol);
-      if (!endBulkhead) comps.push_back(c);
-    }
-    const double xc = o[0] + x;
+    for (int c = 0; c < static_cast<int>(part.components.size()); ++c)
+      if (c != skip) comps.push_back(c);
+    const double xc = o[0] + cut.x;
     part.sets.push_back(
-        {g.name + set, comps, [xc](const Vec3& q) { return std::abs(q[0] - xc); }, false});
+        {g.name + cut.set, comps, [xc](const Vec3& q) { return std::abs(q[0] - xc); }, false});
   }
   return part;
 }

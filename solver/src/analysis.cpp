@@ -11,7 +11,6 @@
 #include <filesystem>
 #include <iostream>
 #include <limits>
-#include <map>
 
 #include "checkpoint.hpp"
 #include "erosion.hpp"
@@ -456,20 +455,19 @@ std::string hourglassBreakdown(const ShellModel& shell, const ShellState& state,
   const double stored = shell.forces->hourglassStoredEnergy(state, &perPoint);
   if (!(std::abs(work) > 0.0) || !(stored > 0.0)) return "";
   double eroded = 0.0;
-  std::map<int, double> live;
+  std::vector<std::pair<double, int>> byComp(shell.model.components.size());
+  for (std::size_t c = 0; c < byComp.size(); ++c) byComp[c] = {0.0, static_cast<int>(c)};
   for (std::size_t s = 0; s < perPoint.size(); ++s) {
     if (isEroded(shell.forces->material(s), state.material, s, nz))
       eroded += perPoint[s];
     else
-      live[shell.points.component[s]] += perPoint[s];
+      byComp[shell.points.component[s]].first += perPoint[s];
   }
-  std::vector<std::pair<double, int>> byComp;
-  for (const auto& [c, v] : live) byComp.push_back({v, c});
   std::sort(byComp.rbegin(), byComp.rend());
   std::string out = "hourglass work " + num(work) + " J: stored " + num(stored) + " J (" +
                     num(eroded) + " J in torn stress points, " + num(stored - eroded) +
                     " J in live ones";
-  for (std::size_t k = 0; k < byComp.size() && k < 3; ++k)
+  for (std::size_t k = 0; k < byComp.size() && k < 3 && byComp[k].first > 0.0; ++k)
     out += std::string(k ? ", " : ": ") + num(100.0 * byComp[k].first / (stored - eroded)) +
            " % in '" + shell.model.components[byComp[k].second].name + "'";
   return out + "), " + num(work - stored) + " J dissipated by the tangent-scaled loading";
@@ -753,12 +751,11 @@ RunInfo runAnalysis(const Scene& scene, const ParticleModel& model, const RunOpt
           sumJ += shell.mass.inertia[i] / model.area[i], sumM += shell.mass.mass[i];
       const double gyration = sumM > 0.0 ? std::sqrt(sumJ / sumM) : 0.0;
       output.progress(
-          "rotational inertia scaled by " + num(st.inertiaScale) +
+          "rotational inertia scaled by " + num(st.inertiaScale) + " so that the rotational step " +
           (ctl.rotationalInertiaMargin > 1.0 && !quasi
-               ? " so that the rotational step is " + num(ctl.rotationalInertiaMargin) + " × the " +
-                     (scaledForForcedStep ? "forced one / safety_factor" : "translational one")
-               : std::string(" so that the rotational step matches the ") +
-                     (scaledForForcedStep ? "forced one / safety_factor" : "translational one")) +
+               ? "is " + num(ctl.rotationalInertiaMargin) + " × the "
+               : std::string("matches the ")) +
+          (scaledForForcedStep ? "forced one / safety_factor" : "translational one") +
           "; radius of gyration " + num(gyration) + " × the local spacing (mass-weighted RMS)");
       if (!quasi && gyration > kLargeGyration)
         output.progress(

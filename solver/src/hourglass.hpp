@@ -245,7 +245,7 @@ struct HourglassMomentFree {
     }
     return solve(L, w);
   }
-  /// The correction force −α × (x − x̄) at a stencil point x.
+  /// The correction force −w(x) α × (x − x̄) at a stencil point x (w = 1 unweighted).
   void force(const double a[3], const double x[3], double f[3]) const {
     const double d[3] = {x[0] - centre[0], x[1] - centre[1], x[2] - centre[2]};
     const double w = weight(x);

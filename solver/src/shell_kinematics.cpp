@@ -127,14 +127,16 @@ inline double momentFreeWork(const double Hmid[3], const double hqOld[3], const 
 /// stencilHourglassRate) — `noSpin(g)` may replace them where the stencil has none (collinear:
 /// no moment-free correction either) —, the resultants (hourglassResultants; hq nullptr in the
 /// linear mode) and the moment-free correction (HourglassMomentFree, update only: the linear
-/// operator of the stable step acts about the reference, where H is 0 or nearly so). Leaves the
-/// force and moment per unit γ in fl, ml and the correction in mf, alpha; returns the work.
+/// operator of the stable step acts about the reference, where H is 0 or nearly so); with
+/// `weighted` the correction is weighted towards the stencil's middle (reproducing stencils,
+/// two spacings across; HourglassMomentFree::setWeights). Leaves the force and moment per unit
+/// γ in fl, ml and the correction in mf, alpha; returns the work.
 template <class NoSpin>
 double hourglassUpdate(bool linear, double dt, const double q[3][3], const double H[3],
                        const double Hv[3], const double Hw[3], const double* X, const double* V,
-                       const int* particles, int count, const double k[3], const double kLoad[3],
-                       double* hq, double fl[3], double ml[3], HourglassMomentFree& mf,
-                       double alpha[3], NoSpin&& noSpin) {
+                       const int* particles, int count, bool weighted, const double k[3],
+                       const double kLoad[3], double* hq, double fl[3], double ml[3],
+                       HourglassMomentFree& mf, double alpha[3], NoSpin&& noSpin) {
   double g[5];
   for (int c = 0; c < 3; ++c) g[c] = q[c][0] * Hv[0] + q[c][1] * Hv[1] + q[c][2] * Hv[2];
   for (int c = 0; c < 2; ++c) g[3 + c] = q[c][0] * Hw[0] + q[c][1] * Hw[1] + q[c][2] * Hw[2];
@@ -143,9 +145,7 @@ double hourglassUpdate(bool linear, double dt, const double q[3][3], const doubl
   for (int d = 0; d < 3; ++d) Hmid[d] = H[d] - 0.5 * dt * Hv[d];
   bool stencilSpin = false;
   if (!linear) {
-    // Reproducing stencils (all neighbours, two spacings across) are weighted towards their
-    // middle; the four corners of a cell are not (hourglass.hpp, HourglassMomentFree::setWeights).
-    if (count > 4) mf.setWeights(X, particles, count);
+    if (weighted) mf.setWeights(X, particles, count);
     for (int i = 0; i < count; ++i) mf.addPoint(&X[3 * particles[i]]);
     stencilSpin = mf.finish() && mf.spin(X, V, particles, count, spin);
   }
@@ -603,7 +603,8 @@ void ShellForces::evaluate(Mode mode, ShellState& state, double dt, std::vector<
       HourglassMomentFree mf;
       double fl[3], ml[3], alpha[3];
       const double hw =
-          hourglassUpdate(linear, dt, q, H, Hv, Hw, X, Vel, &table_.particle[b], e - b, hgK, kLoad,
+          hourglassUpdate(linear, dt, q, H, Hv, Hw, X, Vel, &table_.particle[b], e - b,
+                          /*weighted*/ true, hgK, kLoad,
                           linear ? nullptr : &state.hourglass[kHourglassResultants * s], fl, ml, mf,
                           alpha, frameRate);
       if (!linear) pointHourglass_[s] = hw;
@@ -661,9 +662,9 @@ void ShellForces::evaluate(Mode mode, ShellState& state, double dt, std::vector<
         HourglassMomentFree mf;
         double fl[3], ml[3], alpha[3];
         const double hw =
-            hourglassUpdate(linear, dt, q, H, Hv, Hw, X, Vel, corner, 4, k, kLoad,
-                            linear ? nullptr : &state.hourglass[kHourglassResultants * s], fl, ml,
-                            mf, alpha, [](double*) {});
+            hourglassUpdate(linear, dt, q, H, Hv, Hw, X, Vel, corner, 4, /*weighted*/ false, k,
+                            kLoad, linear ? nullptr : &state.hourglass[kHourglassResultants * s],
+                            fl, ml, mf, alpha, [](double*) {});
         if (!linear) pointHourglass_[s] = hw;
         for (int a = 0; a < 4; ++a) {
           double* out = &buffer_[6 * cs[a]];

@@ -103,12 +103,15 @@ TEST(Cli, BadSceneGivesFileLineKey) {
   EXPECT_NE(o.output.find("thickness"), std::string::npos) << o.output;
 }
 
+std::string warshipScene(const std::string& file) {
+  return std::string(SHIPRK_SOURCE_DIR) + "/ship-models/warship/" + file;
+}
+
 // The reduced warship (1.5 m spacing, 5 ms) runs end to end: before the shell was split into
 // port and starboard at the keel and stem, its stiffness was not positive (no stable step).
 TEST(ShipModels, ReducedWarshipRunsAndTheBottomIsDepressedAmidships) {
   const fs::path d = freshDir("reduced_warship");
-  const std::string scene =
-      std::string(SHIPRK_SOURCE_DIR) + "/ship-models/warship/warship-reduced.yaml";
+  const std::string scene = warshipScene("warship-reduced.yaml");
   const auto r = runShiprk("run " + scene + " -o " + d.string() + " -j 2 -q");
   ASSERT_EQ(r.status, 0) << r.output;
   const auto info = runShiprk("info --json " + (d / "results.h5").string());
@@ -144,8 +147,7 @@ TEST(ShipModels, ReducedWarshipRunsAndTheBottomIsDepressedAmidships) {
 // rotational inertia only as far as that step needs, so the run does not warn about it.
 TEST(ShipModels, MidshipBlockSetsUpAtTheShipsStep) {
   const fs::path d = freshDir("midship_block");
-  const std::string scene =
-      std::string(SHIPRK_SOURCE_DIR) + "/ship-models/warship/warship-block.yaml";
+  const std::string scene = warshipScene("warship-block.yaml");
   const auto m = runShiprk("mesh " + scene + " -o " + d.string() + " -v");
   ASSERT_EQ(m.status, 0) << m.output;
   EXPECT_NE(m.output.find("block x = 56 … 87 m"), std::string::npos) << m.output;
