@@ -1,5 +1,5 @@
 # Every dependency comes from Debian 12's packages (scripts/setup installs them).
-# See ../shared/notes/toolchain.md for the traps this file works around.
+# The traps of the Debian gmsh/VTK/HDF5 packages this file works around are noted where they are.
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 

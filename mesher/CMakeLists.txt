@@ -5,6 +5,8 @@ if(NOT SHIPRK_MESHER_SOURCES)
 endif()
 add_library(shiprk_mesher ${SHIPRK_MESHER_SOURCES})
 target_include_directories(shiprk_mesher PUBLIC include PRIVATE src)
+target_compile_definitions(shiprk_mesher PRIVATE
+                           SHIPRK_GEOMETRY_DIR="${PROJECT_SOURCE_DIR}/ship-models/geometry")
 target_link_libraries(shiprk_mesher PUBLIC shiprk_common PRIVATE shiprk_warnings gmsh::gmsh
                       OpenMP::OpenMP_CXX ${VTK_LIBRARIES})
 vtk_module_autoinit(TARGETS shiprk_mesher MODULES ${VTK_LIBRARIES})

@@ -1,8 +1,7 @@
 # One GoogleTest executable per stage; ctest labels: unit (default), validation, slow.
-# Tests find shared data through SHIPRK_SHARED_DIR (../shared beside the checkout) and
-# example scenes through SHIPRK_SOURCE_DIR.
+# Tests find scenes, hull files and reference curves in the checkout through SHIPRK_SOURCE_DIR:
+# the project reads nothing outside its own tree.
 include(GoogleTest)
-get_filename_component(SHIPRK_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" ABSOLUTE)
 
 function(shiprk_test_suite name dir label timeout)
   file(GLOB sources CONFIGURE_DEPENDS ${dir}/*.cpp)
@@ -15,7 +14,6 @@ function(shiprk_test_suite name dir label timeout)
                              ${PROJECT_SOURCE_DIR}/mesher/src ${PROJECT_SOURCE_DIR}/post/src
                              ${PROJECT_SOURCE_DIR}/tests)
   target_compile_definitions(${name} PRIVATE SHIPRK_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-                             SHIPRK_SHARED_DIR="${SHIPRK_SHARED_DIR}"
                              SHIPRK_BINARY="$<TARGET_FILE:shiprk>")
   # One OpenMP thread per test: ctest already runs tests side by side, and a test's spinning
   # barriers on more threads than free cores turn a small model's 30 000 steps from a second
@@ -38,6 +36,12 @@ shiprk_test_suite(test_cli cli unit 600 shiprk_common nlohmann_json::nlohmann_js
 if(TARGET test_cli)
   add_dependencies(test_cli shiprk)
 endif()
+# The project stands on its own: no source, scene, CMake file, script or test names a folder
+# beside the checkout (tests/self_contained.cmake says what it scans).
+add_test(NAME SelfContained.NothingNamesAFolderBesideTheCheckout
+         COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -P
+                 ${CMAKE_CURRENT_SOURCE_DIR}/self_contained.cmake)
+set_tests_properties(SelfContained.NothingNamesAFolderBesideTheCheckout PROPERTIES LABELS unit)
 # libFuzzer targets (clang only), built and run by scripts/fuzz; ctest label `fuzz` (and `slow`).
 if(SHIPRK_FUZZ)
   add_subdirectory(fuzz)

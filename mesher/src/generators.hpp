@@ -156,8 +156,8 @@ Part importCad(const GeometrySpec& spec, const SourceContext& ctx);
 /// ship-models.md), in hull coordinates: x forward from the aft perpendicular, y to the side,
 /// z up from the keel; `origin` shifts the whole structure (member positions are hull
 /// coordinates). Lines from one of: form "wigley" (analytic: length, breadth, draught, depth;
-/// defaults 100, 10, 6.25, draught) or "dtmb5415" (ship-geometry/dtmb5415 found through
-/// $SHIPRK_SHARED_DIR or a shared/ folder above the scene); file (a half-hull CAD file in mm,
+/// defaults 100, 10, 6.25, draught) or "dtmb5415" (the project's ship-models/geometry/dtmb5415,
+/// found above the scene or in the source tree); file (a half-hull CAD file in mm,
 /// y ≥ 0, x as in the file); offsets (a CSV offsets table of half-breadths, docs/mesher.md).
 /// scale (model → ship; dtmb5415: 24.83), depth (deck edge z [m]; default the highest deck
 /// height, dtmb5415: 10.0), mirror "y" (default) | "none", deck_heights, bulkhead_positions

@@ -230,21 +230,22 @@ const KnownForm kForms[] = {
     {"dtmb5415", "dtmb5415/ship_5415.igs", 24.83, 5718.9, 10.0, 6.15},
 };
 
-/// ship-geometry/ of the shared data: $SHIPRK_SHARED_DIR, else a folder shared/ (or
-/// ship-geometry/ itself) beside the scene's folder or one of its parents.
+/// A hull file the project ships under ship-models/geometry/: looked up beside the scene (a
+/// folder ship-models/geometry/ or geometry/ in the scene's folder or one of its parents, so a
+/// copied ship-models/ tree keeps working), then in the source tree this binary was built from.
 std::string findShipGeometry(const std::string& sceneDir, const std::string& rel) {
   std::vector<fs::path> roots;
-  if (const char* env = std::getenv("SHIPRK_SHARED_DIR"); env && *env) roots.push_back(env);
   std::error_code ec;
   fs::path dir = sceneDir.empty() ? fs::current_path(ec) : fs::absolute(sceneDir, ec);
   for (int up = 0; up < 8 && !dir.empty(); ++up) {
-    roots.push_back(dir / "shared");
-    roots.push_back(dir);
+    roots.push_back(dir / "ship-models" / "geometry");
+    roots.push_back(dir / "geometry");
     if (dir == dir.parent_path()) break;
     dir = dir.parent_path();
   }
+  roots.push_back(fs::path(SHIPRK_GEOMETRY_DIR));
   for (const auto& r : roots) {
-    const fs::path p = r / "ship-geometry" / rel;
+    const fs::path p = r / rel;
     if (fs::is_regular_file(p, ec)) return p.string();
   }
   return {};
@@ -758,9 +759,9 @@ Part makeHull(const GeometrySpec& g, const SourceContext& ctx) {
       path = findShipGeometry(ctx.sceneDir, known->relPath);
       if (path.empty())
         fail(p, "form",
-             std::string("form ") + known->form + " needs ship-geometry/" + known->relPath +
-                 "; not found in $SHIPRK_SHARED_DIR nor in a shared/ " +
-                 "folder above the scene: give file: instead");
+             std::string("form ") + known->form + " needs ship-models/geometry/" + known->relPath +
+                 "; not found above the scene nor in " + SHIPRK_GEOMETRY_DIR +
+                 ": give its CAD file as file:");
     } else if (!fs::is_regular_file(path)) {
       fail(p, "file", "hull file '" + path + "' does not exist");
     }

@@ -1,7 +1,7 @@
 # The default model of `scripts/demo`: the seed's §4.1 plate (benchmarks.md §4.1).
 # A 0.254 m square aluminium plate, 6.35 mm thick, simply supported with in-plane freedom,
 # under a 2.07 MPa step pressure (about 2.7x its collapse pressure): large deflection, plastic.
-# Reference: FE shells (shared/reference-data/plate-step-pressure) peak 59.0 mm at 1.52 ms,
+# Reference: FE shells (tests/validation/reference-data/plate-step-pressure/) peak 59.0 mm at 1.52 ms,
 # then oscillate about 57.3 mm.
 title: Simply supported plate under step pressure (seed 4.1), 27 x 27 particles
 materials:

@@ -1,6 +1,6 @@
 # Seed §4.2 (benchmarks.md §4.2): Morino, Leech & Witmer's 120° cylindrical panel under a
 # velocity impulse, coarse model: 555 particles (the seed: 556), unstructured quads.
-# Frame as the FE reference (shared/reference-data/morino-panel/README.md): cylinder axis = z,
+# Frame as the FE reference (tests/validation/reference-data/morino-panel/README.md): cylinder axis = z,
 # crown (θ = 0) at x = 0, y = +R; vertical = y. 6061-T6, elastic–perfectly plastic.
 # Supports as the FE reference: curved ends z = 0, L: all translations fixed, rotations free
 # (a shiprk 'simply_supported' would fix only the translation along the fiber); straight sides

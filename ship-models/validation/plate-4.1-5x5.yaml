@@ -4,7 +4,7 @@
 # Supports "ss-movable" as the FE reference: transverse displacement zero on the edges, in-plane
 # motion free; the in-plane rigid-body modes are removed at the four mid-side particles by
 # fixing the displacement normal to the symmetry line (consistent with symmetry).
-# Reference: shared/reference-data/plate-step-pressure/ (FE shells, 64² and 128²): peak centre
+# Reference: tests/validation/reference-data/plate-step-pressure/ (FE shells, 64² and 128²): peak centre
 # deflection 59.0 mm at 1.52 ms, mean 57.3 mm over 2.5–5 ms. Deflection is along -z here
 # (pressure pushes against the +z fiber); the reference's w is positive.
 title: Seed 4.1 simply supported plate under step pressure, 5 x 5 particles

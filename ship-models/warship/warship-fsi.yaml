@@ -2,7 +2,7 @@
 # cut-off (docs/loads.md §4.5), to 60 ms (the comparison "What neglecting the water costs" in
 # docs/ship-models.md; 14 min on one thread). Everything else is warship.yaml.
 # Seed §4.6 (benchmarks.md): a warship under an underwater shock wave. Hull: DTMB 5415 at full
-# scale (LPP 142 m) rebuilt by the `hull` generator from shared/ship-geometry/dtmb5415 (see
+# scale (LPP 142 m) rebuilt by the `hull` generator from ship-models/geometry/dtmb5415 (see
 # docs/ship-models.md). Hull coordinates: x forward from the aft perpendicular (amidships at
 # x = 71 m), y to the side, z up from the keel (baseline); design waterline z = 6.15 m.
 # "Large stiffeners and main bulkheads only": 13 transverse bulkheads, two lower decks, a centre
@@ -18,7 +18,7 @@ geometry:
   - type: hull
     name: ship
     form: dtmb5415
-    file: ../../../shared/ship-geometry/dtmb5415/ship_5415.igs
+    file: ../geometry/dtmb5415/ship_5415.igs
     scale: 24.83
     depth: 10.0                  # main deck [m above keel]; the file's lowest sheer is 10.1 m
     deck_heights: [3.6, 7.0, 10.0]

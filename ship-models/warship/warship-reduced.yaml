@@ -12,7 +12,7 @@ geometry:
   - type: hull
     name: ship
     form: dtmb5415
-    file: ../../../shared/ship-geometry/dtmb5415/ship_5415.igs
+    file: ../geometry/dtmb5415/ship_5415.igs
     scale: 24.83
     depth: 10.0
     deck_heights: [5.0, 10.0]

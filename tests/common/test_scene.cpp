@@ -230,9 +230,6 @@ TEST(Scene, ExampleScenesParseAndErrorScenesFailAsTheySay) {
     if (f.path().extension() != ".yaml") continue;
     const std::string name = f.path().filename().string();
     if (name.rfind("error_", 0) != 0) {
-      // Scenes reading shared CAD files need the shared folder beside the checkout.
-      const std::string text = readFile(f.path());
-      if (text.find("shared/") != std::string::npos && !fs::exists(SHIPRK_SHARED_DIR)) continue;
       try {
         const Scene s = parseScene(f.path().string());
         EXPECT_FALSE(s.geometry.empty()) << name;
@@ -286,13 +283,12 @@ TEST(Scene, CadFileIsResolvedRelativeToTheScene) {
   EXPECT_EQ(s.geometry[0].params.number("scale"), 1e-3);
 }
 
-TEST(Scene, HullSceneFindsTheSharedIges) {
+TEST(Scene, HullSceneFindsTheProjectsIges) {
   const fs::path scene = fs::path(SHIPRK_SOURCE_DIR) / "tests" / "scenes" / "dtmb5415_hull.yaml";
-  if (!fs::exists(fs::path(SHIPRK_SHARED_DIR) / "ship-geometry" / "dtmb5415" / "ship_5415.igs"))
-    GTEST_SKIP() << "shared ship geometry not present";
   const Scene s = parseScene(scene.string());
-  EXPECT_TRUE(fs::equivalent(s.geometry[0].params.string("file", ""),
-                             fs::path(SHIPRK_SHARED_DIR) / "ship-geometry/dtmb5415/ship_5415.igs"));
+  EXPECT_TRUE(fs::equivalent(
+      s.geometry[0].params.string("file", ""),
+      fs::path(SHIPRK_SOURCE_DIR) / "ship-models/geometry/dtmb5415/ship_5415.igs"));
   EXPECT_EQ(s.geometry[0].params.string("mirror", ""), "y");
   EXPECT_EQ(s.loads[0].params.number("charge_mass"), 100.0);
   EXPECT_EQ(s.loads[0].params.number("sound_speed"), 1500.0);  // default written in

@@ -515,8 +515,7 @@ TEST(GeoFile, ThinWebFromAFileIsWarnedAbout) {
 }
 
 TEST(Cad, MergeToleranceSetsTheSeamMergingDistance) {
-  const std::string file = std::string(SHIPRK_SHARED_DIR) + "/ship-geometry/dtmb5415/ship_5415.igs";
-  if (!std::filesystem::exists(file)) GTEST_SKIP() << "no " << file;
+  const std::string file = std::string(SHIPRK_SOURCE_DIR) + "/ship-models/geometry/dtmb5415/ship_5415.igs";
   auto meshWith = [&](double tol, MeshReport& rep) {
     Scene s = sceneWith(2.0);
     auto g = spec("cad", "hull", 0.012);
@@ -556,8 +555,7 @@ TEST(Cad, MergeToleranceSetsTheSeamMergingDistance) {
 }
 
 TEST(Cad, Dtmb5415HullImportsScalesMirrorsAndHeals) {
-  const std::string file = std::string(SHIPRK_SHARED_DIR) + "/ship-geometry/dtmb5415/ship_5415.igs";
-  if (!std::filesystem::exists(file)) GTEST_SKIP() << "no " << file;
+  const std::string file = std::string(SHIPRK_SOURCE_DIR) + "/ship-models/geometry/dtmb5415/ship_5415.igs";
   Scene s = sceneWith(2.0);
   auto g = spec("cad", "hull", 0.012);
   g.params.strings["file"] = file;

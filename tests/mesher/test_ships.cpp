@@ -658,11 +658,10 @@ TEST(Hull, OffsetsTableErrorsNameTheLine) {
 }
 
 std::string dtmbFile() {
-  return std::string(SHIPRK_SHARED_DIR) + "/ship-geometry/dtmb5415/ship_5415.igs";
+  return std::string(SHIPRK_SOURCE_DIR) + "/ship-models/geometry/dtmb5415/ship_5415.igs";
 }
 
 TEST(Hull, Dtmb5415RebuiltAtFullScale) {
-  if (!std::filesystem::exists(dtmbFile())) GTEST_SKIP() << "no " << dtmbFile();
   Scene s = sceneWith(1.0);
   auto g = hullSpec("dtmb5415");
   g.params.strings["file"] = dtmbFile();
@@ -718,7 +717,6 @@ TEST(ShipScenes, AllParse) {
 }
 
 TEST(ShipScenes, ReducedWarshipMeshesFastWithOutwardHullFibers) {
-  if (!std::filesystem::exists(dtmbFile())) GTEST_SKIP() << "no " << dtmbFile();
   const Scene s = parseScene(model("warship/warship-reduced.yaml"));
   MeshReport rep;
   const auto t0 = std::chrono::steady_clock::now();

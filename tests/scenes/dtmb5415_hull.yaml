@@ -1,11 +1,11 @@
 # Seed §4.6: DTMB 5415 hull (model-scale half hull, IGES in mm) at full scale under an underwater
 # shock wave. The file path is relative to this scene's folder (tests/scenes/ in the checkout,
-# with shared/ beside the checkout).
+# the hull file ships in ship-models/geometry/).
 title: DTMB 5415 under a 100 kg TNT underwater shock (seed 4.6)
 geometry:
   - type: cad
     name: hull
-    file: ../../../shared/ship-geometry/dtmb5415/ship_5415.igs
+    file: ../../ship-models/geometry/dtmb5415/ship_5415.igs
     units: mm
     scale: 24.83
     mirror: y

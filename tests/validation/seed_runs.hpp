@@ -21,7 +21,7 @@ inline std::string sceneFile(const std::string& name) {
   return std::string(SHIPRK_SOURCE_DIR) + "/ship-models/validation/" + name;
 }
 
-inline std::string referenceDir() { return std::string(SHIPRK_SHARED_DIR) + "/reference-data/"; }
+inline std::string referenceDir() { return std::string(SHIPRK_SOURCE_DIR) + "/tests/validation/reference-data/"; }
 
 struct SeedRun {
   std::string resultsPath;

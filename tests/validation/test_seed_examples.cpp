@@ -74,7 +74,7 @@ TEST(CompareCsv, ReportsMissingColumnBadNumberAndTimeOrder) {
 // its curve: peak and time exactly (7 digits written), min and max over 2.5–5 ms exactly, the
 // mean within 0.1% (the summary's mean is a sample mean, ours a time average).
 TEST(CompareCsv, PeakAndWindowReproduceTheReferenceSummary) {
-  const std::string dir = std::string(SHIPRK_SHARED_DIR) + "/reference-data/plate-step-pressure/";
+  const std::string dir = std::string(SHIPRK_SOURCE_DIR) + "/tests/validation/reference-data/plate-step-pressure/";
   const Curve c = readCsvColumns(dir + "qeph_64x64_ss-movable_5ms.csv", "time_s", "w_centre_m");
   const Peak pk = peakOf(c);
   EXPECT_NEAR(pk.value, 0.0585497, 1e-7);

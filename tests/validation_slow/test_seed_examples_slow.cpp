@@ -182,7 +182,7 @@ void hemispherePicture(const HemisphereCurves& fine, const HemisphereCurves& coa
 }
 
 // §4.4, the seed's load–displacement curves of the inward and the outward load point to
-// F = 30 F0. No FE reference curve for this problem exists in shared/reference-data/ (the seed's
+// F = 30 F0. No FE reference curve for this problem exists in tests/validation/reference-data/ (the seed's
 // references, Eberlein & Wriggers and Betsch & Stein, were lost), so the 5% is applied
 // to our own mesh convergence: the seed's resolution (2888 particles on the quarter) against the
 // spacing doubled (758), both load points at the end load F = 30 F0 (the curves' peak), within
