@@ -1,4 +1,5 @@
-// The benchmark suite of issue #9 (docs/performance.md): one table row per (model, threads).
+// The benchmark suite of the performance targets (docs/performance.md): one table row per
+// (model, threads).
 //
 //   build/bench/shiprk_bench [--quick] [--huge] [--cabin] [--warship] [--plate41 SIDE ...]
 //                            [--phases] [--threads LIST] [--steps N] [--no-plates]
@@ -366,7 +367,7 @@ int main(int argc, char** argv) {
     }
   }
 
-  // Issue #9's targets against what this run measured, with the gap where one is missed.
+  // The performance targets against what this run measured, with the gap where one is missed.
   const auto verdict = [](bool met) { return met ? "met" : "MISSED"; };
   for (const Done& d : done) {
     if (d.name.rfind("warship", 0) != 0) continue;

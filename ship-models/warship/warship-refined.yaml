@@ -66,7 +66,7 @@ output:
 # rotations: the rotational kinetic energy grew to 400 MJ by 200 ms with no load acting, and the
 # internal energy fell below the plastic dissipation at 59 ms (docs/ship-models.md).
 # Integration correction off: its set-up (a CG solve whose iterations grow with N) did not
-# finish in 20 minutes on this model (docs/performance.md, issue #9); the plain centroid rule
+# finish in 20 minutes on this model (docs/performance.md); the plain centroid rule
 # is what the seed used.
 # The step is forced to the whole ship's (1.33e-5 s, set there by the fine bow) so that the
 # rotational inertia is scaled alike (452x against 451x). At its own stable step (3.07e-5 s,

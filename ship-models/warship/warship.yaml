@@ -60,7 +60,7 @@ output:
 # rotations: the rotational kinetic energy grew to 400 MJ by 200 ms with no load acting, and the
 # internal energy fell below the plastic dissipation at 59 ms (docs/ship-models.md).
 # Integration correction off: its set-up (a CG solve whose iterations grow with N) did not
-# finish in 20 minutes on this model (docs/performance.md, issue #9); the plain centroid rule
+# finish in 20 minutes on this model (docs/performance.md); the plain centroid rule
 # is what the seed used.
 solver: {analysis: dynamic, end_time: 0.2, rotational_inertia_scaling: true,
          rotational_inertia_margin: 2, integration_correction: false}

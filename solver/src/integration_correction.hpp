@@ -50,9 +50,9 @@ struct VciOptions {
   /// kTwoLevel: the largest coarse Cholesky factor (nonzeros, 16 bytes each) before falling
   /// back to kJacobiCG.
   std::size_t maxFactorNonZeros = 100'000'000;
-  /// kTwoLevel only up to this many unknowns (2 per membership), kJacobiCG above: measured
-  /// 2026-12-17, the two-level CG converged in 34–35 iterations on the 10 000 and 40 000
-  /// particle plates (2e4, 8e4 unknowns) and made no progress on the 160 000 one (3.2e5), where
+  /// kTwoLevel only up to this many unknowns (2 per membership), kJacobiCG above: the
+  /// two-level CG converges in 34–35 iterations on the 10 000 and 40 000
+  /// particle plates (2e4, 8e4 unknowns) and makes no progress on the 160 000 one (3.2e5), where
   /// its 200 iterations before the fallback cost minutes (docs/performance.md).
   std::size_t twoLevelMaxUnknowns = 100'000;
   double tolerance = 1e-13;  ///< CG stop: residual norm relative to the initial mismatch

@@ -366,8 +366,8 @@ TEST(H5io, EmptyHistoryAndNoFramesRoundTrip) {
   EXPECT_EQ(r.info().status, "complete");
 }
 
-// The diagnostic histories added on 2026-12-18 are optional: a history without them (as in
-// older files) writes and reads back with them empty; one with a wrong length is refused.
+// The diagnostic histories (hourglass and rotational energy) are optional: a history without them
+// (as in older files) writes and reads back with them empty; one with a wrong length is refused.
 TEST(H5io, OptionalHistoriesMayBeAbsent) {
   const fs::path p = tempPath("optional.h5");
   const ParticleModel m = makeModel();

@@ -288,7 +288,7 @@ TEST(Hull, SideGirderEndsBeforeItBecomesASliver) {
   ASSERT_GE(side, 0);
   const double lowest = lowestCell(m, side);
   std::cout << "[ wigley ] lowest side-girder cell " << lowest << " m (spacing 0.5 m)\n";
-  // Measured 2026-12-17: 0.093 m with the rule, 0.021 m without it.
+  // Measured: 0.093 m with the rule, 0.021 m without it.
   EXPECT_GT(lowest, 0.1 * 0.5);
   EXPECT_EQ(rep.connectedPieces, 1);
 }
@@ -726,7 +726,7 @@ TEST(ShipScenes, ReducedWarshipMeshesFastWithOutwardHullFibers) {
   std::cout << "[ reduced warship ] " << m.numParticles() << " particles, " << m.numCells()
             << " cells, " << m.components.size() << " components, " << wall << " s\n";
   EXPECT_GT(m.numParticles(), 2000u);
-  EXPECT_LT(m.numParticles(), 12000u);  // 7 839 (2026-12-17)
+  EXPECT_LT(m.numParticles(), 12000u);  // 7 839 measured
   EXPECT_LT(wall, 30.0);  // "a few seconds" on an idle machine; generous for a loaded one
   EXPECT_EQ(rep.connectedPieces, 1);
   const auto shell = named(m, "ship.shell");

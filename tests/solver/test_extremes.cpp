@@ -1,4 +1,4 @@
-// Stability at the extremes (issue #6): every extreme either runs with a bounded energy error
+// Stability at the extremes: every extreme either runs with a bounded energy error
 // or stops with a clear message, and a results file never holds a NaN. Each test states the
 // bound it asserts; the measured values are in docs/accuracy-vs-cost.md, "Stability at the
 // extremes". Related tests kept where they are: the 5%-under / 5%-over step and the 1.5×
@@ -233,8 +233,8 @@ TEST(Extremes, VeryThinPlateStableStepAndEnergy) {
   // scale grows by margin², the step does not fall (it rises a little: at margin 1 the fiber
   // modes coupled with the translational ones lifted the full ω_max; measured +4.5%), and the
   // fiber modes' error term (ωΔt)² falls: the energy error of the same free vibration drops
-  // (measured 0.047 against 0.094 in session 7; 0.075 when the test was written, f6c3ab4: the
-  // margin-1 run has drifted towards the 0.10 bound above with the later hourglass changes).
+  // (measured 0.047 against 0.094; the margin-1 run has drifted towards the 0.10 bound above
+  // with the hourglass changes).
   sc.solver.rotationalInertiaMargin = 2.0;
   const StableStep am = stepParts(sc, thin);
   std::printf("margin 2: inertia x %.4e (x %.4f of margin 1), dt %.4e s\n", am.inertiaScale,

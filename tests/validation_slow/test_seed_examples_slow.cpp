@@ -182,16 +182,16 @@ void hemispherePicture(const HemisphereCurves& fine, const HemisphereCurves& coa
 }
 
 // §4.4, the seed's load–displacement curves of the inward and the outward load point to
-// F = 30 F0. No FE reference curve for this problem exists in tests/validation/reference-data/ (the seed's
-// references, Eberlein & Wriggers and Betsch & Stein, were lost), so the 5% is applied
-// to our own mesh convergence: the seed's resolution (2888 particles on the quarter) against the
-// spacing doubled (758), both load points at the end load F = 30 F0 (the curves' peak), within
-// 5% of the fine value (measured 2026-12-17: −4.9% inward, −3.7% outward; at intermediate load
-// steps the difference reaches 5.5%, where the dynamic relaxation stops at its 1e-3 residual on
-// either side of a kink: docs/validation.md). Also: each point moves with its force,
-// monotonically with the load. About 15 + 45 minutes on one shared core. With a display
-// (scripts/with-display) the picture is written to the test's temporary folder
-// (docs/images/validation-hemisphere.png is that picture).
+// F = 30 F0. No FE reference curve for this problem exists in tests/validation/reference-data/ (the
+// seed's references, Eberlein & Wriggers and Betsch & Stein, were lost), so the 5% is
+// applied to our own mesh convergence: the seed's resolution (2888 particles on the quarter)
+// against the spacing doubled (758), both load points at the end load F = 30 F0 (the curves' peak),
+// within 5% of the fine value (measured: −2.5% inward, −3.0% outward; at intermediate load steps
+// the difference reaches 5.5%, where the dynamic relaxation stops at its 1e-3 residual on either
+// side of a kink: docs/validation.md). Also: each point moves with its force, monotonically with
+// the load. About 15 + 45 minutes on one shared core. With a display (scripts/with-display) the
+// picture is written to the test's temporary folder (docs/images/validation-hemisphere.png is that
+// picture).
 TEST(SeedHemisphere44Slow, InwardAndOutwardLoadPointsConvergeWithTheMesh) {
   const HemisphereCurves coarse = hemisphereCurves(2.0);
   const HemisphereCurves fine = hemisphereCurves(1.0);

@@ -35,7 +35,7 @@ struct History {
   std::vector<double> plasticDissipation;  ///< [J]
   std::vector<double> externalWork;        ///< [J]
   std::vector<double> timeStep;            ///< [s]
-  /// Optional (empty in files written before 2026-12-18): the hourglass control's share of
+  /// Optional (empty in files of older versions): the hourglass control's share of
   /// internalEnergy, and the rotational part of kineticEnergy (fibers, with the inertia as
   /// scaled) [J]. Diagnostics: both stay small in a sound run.
   std::vector<double> hourglassEnergy;
