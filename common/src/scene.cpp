@@ -38,6 +38,9 @@ struct LocatedError : Error {
       : Error(file, line_, key, what), line(line_) {}
 };
 
+/// The largest thickness accepted for a shell part [m].
+constexpr double kMaxShellThickness = 10.0;
+
 int lineOf(const Node& n) {
   const YAML::Mark m = n.Mark();
   return m.is_null() ? 0 : m.line + 1;
@@ -84,8 +87,8 @@ std::string didYouMean(const std::string& word, const std::vector<std::string>& 
 std::string describe(const Node& n) {
   if (!n.IsDefined() || n.IsNull()) return "nothing";
   if (n.IsScalar()) return "the text '" + n.Scalar() + "'";
-  if (n.IsSequence()) return "a list";
-  return "a map";
+  if (n.IsSequence()) return n.size() == 0 ? "an empty list" : "a list";
+  return n.size() == 0 ? "an empty map" : "a map";
 }
 
 bool isIdentifier(const std::string& s) {
@@ -668,7 +671,16 @@ void Parser::parse(const Node& root) {
   const std::vector<std::string> sections = {
       "title", "materials",          "geometry", "resolution", "boundary_conditions",
       "loads", "initial_conditions", "output",   "solver"};
-  const MapView top = view(root, 1, "", sections, "a scene", "duplicate section");
+  // Unknown sections are collected like every other problem, so that one misspelt section does
+  // not hide the errors inside the others.
+  const MapView top = view(root, 1, "", {}, "a scene", "duplicate section");
+  for (const auto& e : top.entries)
+    if (std::find(sections.begin(), sections.end(), e.key) == sections.end())
+      guard([&] {
+        fail(e.line, e.key,
+             "unknown section, " + didYouMean(e.key, sections) +
+                 "expected one of: " + join(sections));
+      });
   if (const Entry* e = top.find("title")) guard([&] { scene_.title = text(*e, top); });
   if (const Entry* e = top.find("materials")) guard([&] { parseMaterials(*e); });
   for (const std::string req : {"geometry", "resolution", "solver"})
@@ -920,6 +932,12 @@ void Parser::parseGeometryEntry(const Node& n, std::size_t index) {
              std::string(parted ? " (or a map by part: default, " + join(g->parts) + ")" : ""));
   auto checkThickness = [&](double h, int l, const std::string& key) {
     if (!(h > 0.0)) fail(l, key, "thickness must be positive, got " + fmt(h) + " m");
+    // A plate thicker than a few metres is not a shell at any scale of a ship; letting it through
+    // only moves the failure to a later, unrelated message (the stable step or a boundary set).
+    if (!(h <= kMaxShellThickness))
+      fail(l, key,
+           "thickness " + fmt(h) + " m is not a shell thickness, expected at most " +
+               fmt(kMaxShellThickness) + " m (lengths are in m)");
     if (h >= 0.5)
       warn(l, key,
            "thickness " + fmt(h) +
@@ -1019,6 +1037,10 @@ Region Parser::parseRegion(const MapView& m) const {
       for (std::size_t i = 0; i < e->value.size(); ++i)
         r.components.push_back(
             text(e->value[i], lineOf(e->value[i]) ? lineOf(e->value[i]) : e->line, key));
+    } else if (e->value.IsSequence()) {
+      fail(e->line, key,
+           "the list is empty, expected at least one component name (or leave the key out to "
+           "select every component)");
     } else {
       fail(e->line, key, "expected a component name or a list of them, got " + describe(e->value));
     }

@@ -53,7 +53,7 @@ output:
     - {name: keel_amidships, position: [71.0, 0.0, 0.0]}
     - {name: bottom_3m, position: [71.0, 3.0, 0.0]}
     - {name: bottom_6m, position: [71.0, 6.0, 0.0]}
-    - {name: bilge, position: [71.0, 9.0, 1.0]}
+    - {name: bilge, position: [71.0, 7.83, 2.15]}   # on the bilge plating
 # Rotational inertia scaling (docs/solver.md): without it the 7 mm plating's fiber rotation sets
 # a stable step of about 1.4e-6 s; with it the step follows the translational one (1.4e-5 s;
 # the seed's 1e-5 s would do too, but the step is left to the solver: 0.9 x stable).

@@ -27,6 +27,13 @@
 
 namespace shiprk {
 
+namespace {
+/// A gauge farther than this many local spacings from its nearest particle is reported.
+constexpr double kGaugeOffStructure = 3.0;
+/// The fewest stress points a model may have (2 × 2 cells).
+constexpr std::size_t kMinStressPoints = 4;
+}  // namespace
+
 std::string num(double v) {
   char b[32];
   std::snprintf(b, sizeof b, "%.4g", v);
@@ -293,6 +300,16 @@ RunOutput::RunOutput(const ShellModel& shell, const RunOptions& options, std::st
                      shell.model.z[i] - g.position[2]);
       if (d < bd) bd = d, best = static_cast<int>(i);
     }
+    // A gauge is meant to sit on the structure; one far off it (a typo, a length in mm) still
+    // records the nearest particle, which the user must know to read its history right.
+    const double localSpacing =
+        shell.model.area.empty() ? 0.0 : std::sqrt(std::max(shell.model.area[best], 0.0));
+    if (localSpacing > 0.0 && bd > kGaugeOffStructure * localSpacing)
+      progress("WARNING: gauge '" + g.name + "' is " + num(bd) +
+               " m from the structure (the local spacing is " + num(localSpacing) +
+               " m); it records the nearest particle, #" + std::to_string(best) + " at (" +
+               num(shell.model.x[best]) + ", " + num(shell.model.y[best]) + ", " +
+               num(shell.model.z[best]) + ") m: check output.gauges[].position");
     history.gaugeNames.push_back(g.name);
     history.gaugeParticle.push_back(best);
     history.gaugePosition.push_back(g.position);
@@ -645,6 +662,15 @@ RunInfo runAnalysis(const Scene& scene, const ParticleModel& model, const RunOpt
   info.endTime = ctl.endTime;
 
   ShellModel shell(scene, model);
+  // Fewer cells than 2 × 2 cannot carry a bending field (one stress point has no neighbour to
+  // balance its hourglass modes), and with every particle on a supported edge nothing is left
+  // to move: such a run "completes" with an energy balance that means nothing.
+  if (shell.points.size() < kMinStressPoints)
+    throw Error(scene.path, 0, "resolution.spacing",
+                "the model has " + std::to_string(shell.points.size()) +
+                    " stress point(s), expected at least " + std::to_string(kMinStressPoints) +
+                    " (2 x 2 cells): lower the spacing (now " + num(scene.resolution.spacing) +
+                    " m) to at most half the smallest part's size");
   // Quasi-static runs use fictitious dynamics: scaling the rotational inertia changes nothing
   // in the converged answer and lets the step follow the translational one.
   const bool scaleJ = ctl.rotationalInertiaScaling || quasi;

@@ -286,9 +286,9 @@ TEST(Scene, CadFileIsResolvedRelativeToTheScene) {
 TEST(Scene, HullSceneFindsTheProjectsIges) {
   const fs::path scene = fs::path(SHIPRK_SOURCE_DIR) / "tests" / "scenes" / "dtmb5415_hull.yaml";
   const Scene s = parseScene(scene.string());
-  EXPECT_TRUE(fs::equivalent(
-      s.geometry[0].params.string("file", ""),
-      fs::path(SHIPRK_SOURCE_DIR) / "ship-models/geometry/dtmb5415/ship_5415.igs"));
+  EXPECT_TRUE(
+      fs::equivalent(s.geometry[0].params.string("file", ""),
+                     fs::path(SHIPRK_SOURCE_DIR) / "ship-models/geometry/dtmb5415/ship_5415.igs"));
   EXPECT_EQ(s.geometry[0].params.string("mirror", ""), "y");
   EXPECT_EQ(s.loads[0].params.number("charge_mass"), 100.0);
   EXPECT_EQ(s.loads[0].params.number("sound_speed"), 1500.0);  // default written in
@@ -298,6 +298,20 @@ TEST(Scene, HullSceneFindsTheProjectsIges) {
 
 TEST(SceneError, UnknownTopLevelKeySuggests) {
   expectError(withLine(9, "soler: {end_time: 1e-3}"), 9, "soler", "did you mean 'solver'");
+}
+
+// A misspelt section is one problem among the others, not a stop before them.
+TEST(SceneError, UnknownSectionDoesNotHideTheOtherErrors) {
+  const std::string text = withLine(
+      9, "soler: {end_time: 1e-3}",
+      withLine(5, "  - {type: plate, name: plate, size: [1, 1], thickness: -1, material: al}"));
+  const std::string m = errorOf(text);
+  EXPECT_NE(m.find("t.yaml:9: soler: unknown section, did you mean 'solver'"), std::string::npos)
+      << m;
+  EXPECT_NE(m.find("t.yaml:5: geometry.plate.thickness: thickness must be positive"),
+            std::string::npos)
+      << m;
+  EXPECT_NE(m.find("t.yaml:1: solver: missing required section"), std::string::npos) << m;
 }
 
 TEST(SceneError, UnknownGeometryKeySuggests) {
@@ -351,6 +365,18 @@ TEST(SceneError, NegativeThickness) {
   expectError(
       withLine(5, "  - {type: plate, name: plate, size: [1, 1], thickness: -0.01, material: al}"),
       5, "geometry.plate.thickness", "must be positive");
+}
+
+// An absurd thickness is refused at its scene line, not later by an unrelated check.
+TEST(SceneError, AbsurdThicknessAtItsLine) {
+  expectError(
+      withLine(5, "  - {type: plate, name: plate, size: [1, 1], thickness: 1e300, material: al}"),
+      5, "geometry.plate.thickness", "is not a shell thickness, expected at most 10 m");
+}
+
+TEST(SceneError, EmptyComponentListSaysEmpty) {
+  expectError(withLine(8, "  - {type: pressure, magnitude: 1e5, components: []}"), 8,
+              "loads[0].components", "the list is empty, expected at least one component name");
 }
 
 TEST(SceneError, ZeroSpacing) {
