@@ -1,4 +1,4 @@
-// The scene that `shiprk` prints as a starting point: seed §4.1 (notes/benchmarks.md), every
+// The scene that `shiprk` prints as a starting point: Peng et al. (2019), Section 4.1, every
 // section present and commented. A test parses it, so it cannot drift from the parser.
 #include <string>
 
@@ -12,7 +12,7 @@ std::string defaultSceneText() {
 title: Simply supported plate under step pressure (seed 4.1)
 
 materials:
-  # Elastic-perfectly plastic aluminium (benchmarks.md §4.1). Built-ins: normal_steel,
+  # Elastic-perfectly plastic aluminium. Built-ins: normal_steel,
   # low_alloy_steel, aluminium_6061_t6 (use one directly, or as base: with overrides).
   al:
     E: 69e9               # Young's modulus [Pa]

@@ -184,7 +184,7 @@ std::optional<Material> builtinMaterial(const std::string& name) {
       m.yieldStress = 390e6;
       m.isotropicHardening = 1305e6;
       // The seed's table is garbled for this steel ("6×10⁴", "50.8"); C = 3200 /s, p = 5 is
-      // the high-tensile steel value of Jones, Structural Impact (benchmarks.md §4.5).
+      // the high-tensile steel value of Jones, Structural Impact.
       m.cowperSymondsC = 3200.0;
     }
     return m;

@@ -22,7 +22,7 @@ GmshSession::GmshSession(bool verbose, const std::string& modelName) {
     initialised = true;
     gmsh::option::setNumber("General.Terminal", verbose ? 1 : 0);
     gmsh::option::setNumber("General.Verbosity", verbose ? 5 : 0);
-    // Multithreaded meshing/recombination crashes at random in 4.8.4 (toolchain.md).
+    // Multithreaded meshing/recombination crashes at random in 4.8.4.
     gmsh::option::setNumber("General.NumThreads", 1);
     gmsh::model::add(modelName);
   } catch (const std::string& message) {

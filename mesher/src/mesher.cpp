@@ -628,7 +628,7 @@ ParticleModel buildModel(const Scene& scene, MeshReport* report) {
       }
   }
 
-  // Stiffener resolution rule of thumb (formulation notes §8).
+  // Stiffener resolution rule of thumb (docs/solver.md).
   for (int c = 0; c < nComp; ++c) {
     if (!(comps[c].narrowWidth > 0.0)) continue;
     const double w = comps[c].narrowWidth;

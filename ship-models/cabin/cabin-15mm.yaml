@@ -1,4 +1,4 @@
-# Seed §4.5 (benchmarks.md): side-protection cabin under a near-field blast (Zhu et al. 2004).
+# Peng et al. (2019), Section 4.5: side-protection cabin under a near-field blast (Zhu et al. 2004).
 # The drawing was lost; every dimension below is chosen and documented in docs/ship-models.md.
 # Broadside shell in the plane y = 0 (x ∈ [0, 1.4], z ∈ [0, 1.5]); the cabin extends inboard
 # (y < 0): defensive longitudinal bulkhead at y = -0.15, water-resistant longitudinal bulkhead

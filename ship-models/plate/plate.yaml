@@ -1,4 +1,4 @@
-# The default model of `scripts/demo`: the seed's §4.1 plate (benchmarks.md §4.1).
+# The default model of `scripts/demo`: the §4.1 plate of Peng et al. (2019).
 # A 0.254 m square aluminium plate, 6.35 mm thick, simply supported with in-plane freedom,
 # under a 2.07 MPa step pressure (about 2.7x its collapse pressure): large deflection, plastic.
 # Reference: FE shells (tests/validation/reference-data/plate-step-pressure/) peak 59.0 mm at 1.52 ms,

@@ -1,4 +1,4 @@
-# Seed §4.4 (benchmarks.md §4.4): pinched hemisphere with an 18° polar hole, isotropic
+# Peng et al. (2019), Section 4.4: pinched hemisphere with an 18° polar hole, isotropic
 # hardening, quasi-static (dynamic relaxation) to F = 30 F0, F0 = 1e-3, in 30 load steps
 # (the history's time column is the load factor λ = F/30 F0).
 # Case 'outward': the forces on the x axis point outward, those on the y axis inward (the classic load turned by 90°).

@@ -1,4 +1,4 @@
-# Seed §4.2 (benchmarks.md §4.2): Morino, Leech & Witmer's 120° cylindrical panel under a
+# Peng et al. (2019), Section 4.2: Morino, Leech & Witmer's 120° cylindrical panel under a
 # velocity impulse, fine model: 2251 particles (the seed: 2242), unstructured quads.
 # Frame as the FE reference (tests/validation/reference-data/morino-panel/README.md): cylinder axis = z,
 # crown (θ = 0) at x = 0, y = +R; vertical = y. 6061-T6, elastic–perfectly plastic.

@@ -1,4 +1,4 @@
-# Seed §4.1 (benchmarks.md §4.1): simply supported square plate under a step pressure,
+# Peng et al. (2019), Section 4.1: simply supported square plate under a step pressure,
 # 27 x 27 particles. Elastic–perfectly plastic aluminium-like plate, a = 0.254 m,
 # h = 6.35 mm, 2.07 MPa held from t = 0 (about 2.7x the collapse pressure, large deflection).
 # Supports "ss-movable" as the FE reference: transverse displacement zero on the edges, in-plane

@@ -1,4 +1,4 @@
-# Seed §4.3 (benchmarks.md §4.3): inflation of a simply supported square plate, quasi-static
+# Peng et al. (2019), Section 4.3: inflation of a simply supported square plate, quasi-static
 # (dynamic relaxation), 49 x 49 particles. a = 1 m, h = 0.01 m, E = 69 GPa, ν = 0.3,
 # σy = 248 MPa, perfectly plastic. Pressure of fixed direction (not a follower), P0 = 1e4 Pa,
 # to 60 P0 in 60 load steps of 1 P0 (the history's time column is the load factor λ = P/60 P0).

@@ -5,7 +5,7 @@
 # ship.aft_cut, ship.fwd_cut: the bulkheads' edges, not their plating). Only the plating of
 # the block is loaded: the full ship's load outside it (x = 16 ... 56 and 87 ... 126 m) is left
 # out, and what that changes is in the docs' table.
-# Seed §4.6 (benchmarks.md): a warship under an underwater shock wave. Hull: DTMB 5415 at full
+# Peng et al. (2019), Section 4.6: a warship under an underwater shock wave. Hull: DTMB 5415 at full
 # scale (LPP 142 m) rebuilt by the `hull` generator from ship-models/geometry/dtmb5415 (see
 # docs/ship-models.md). Hull coordinates: x forward from the aft perpendicular (amidships at
 # x = 71 m), y to the side, z up from the keel (baseline); design waterline z = 6.15 m.

@@ -2,7 +2,7 @@
 # charge, 0.8 m elsewhere; 30 ms, for the comparison with the uniform 0.4 m model (raise
 # end_time for the full 200 ms). The web frames are two particles across at 0.8 m (the mesher
 # warns) except where they lie inside the refined sphere.
-# Seed §4.6 (benchmarks.md): a warship under an underwater shock wave. Hull: DTMB 5415 at full
+# Peng et al. (2019), Section 4.6: a warship under an underwater shock wave. Hull: DTMB 5415 at full
 # scale (LPP 142 m) rebuilt by the `hull` generator from ship-models/geometry/dtmb5415 (see
 # docs/ship-models.md). Hull coordinates: x forward from the aft perpendicular (amidships at
 # x = 71 m), y to the side, z up from the keel (baseline); design waterline z = 6.15 m.

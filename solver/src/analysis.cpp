@@ -1,5 +1,5 @@
 // runAnalysis: setup (stress points → shape functions → mass → stable step → constraints →
-// loads), the central-difference loop with its energy watch, and output (notes §1–§7).
+// loads), the central-difference loop with its energy watch, and output (docs/solver.md).
 #include "analysis.hpp"
 
 #include <omp.h>
@@ -829,7 +829,7 @@ RunInfo runAnalysis(const Scene& scene, const ParticleModel& model, const RunOpt
 
   // v ← v + h M⁻¹(f_ext − f_int), then the M-orthogonal projection onto the constraints sets
   // the constrained physical velocities exactly (the prescribed drive, no drift). Projecting
-  // the free update equals integrating the constrained accelerations of notes §5 (the
+  // the free update equals integrating the constrained accelerations of (the
   // projection is linear), and also removes round-off drift. Returns the reactions' work
   // r·v̄ h with r = M (v − v_free)/h and v̄ the mean of the old and new velocities.
   auto stepVelocities = [&](double h, double tNew) {

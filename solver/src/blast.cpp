@@ -1,5 +1,5 @@
 // Blast loads (seed Eq. 70; Zamyshlyaev & Yakovlev 1973; Cole 1948; Taylor 1941). Formulas and
-// choices: docs/loads.md; benchmarks.md §4.5, §4.6, section C; formulation notes §7.
+// choices: docs/loads.md; Peng et al. (2019), Sections 4.5 and 4.6.
 #include "blast.hpp"
 
 #include <cstdio>

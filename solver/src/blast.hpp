@@ -1,8 +1,8 @@
 // Blast loads of the seed's ship examples, as pure functions: the cabin impact pressure (seed
-// Eq. 70, benchmarks.md §4.5) and the underwater shock wave of Zamyshlyaev & Yakovlev (1973)
-// with Cole's (1948) far-field law as an alternative (benchmarks.md §4.6 and section C), the
+// Eq. 70) and the underwater shock wave of Zamyshlyaev & Yakovlev (1973)
+// with Cole's (1948) far-field law as an alternative, the
 // wetted-and-facing surface test, and Taylor's plane-wave fluid–structure term. Formulas, units,
-// validity ranges and every choice made here are in docs/loads.md; formulation notes §7.
+// validity ranges and every choice made here are in docs/loads.md.
 //
 // Sign convention (docs/loads.md §1): every pressure returned here is a positive overpressure
 // [Pa] acting on the face of the plating that looks at the charge, so the force it makes on a
@@ -31,7 +31,7 @@ constexpr double kWaterSoundSpeed = 1500.0;  ///< c_w [m/s]
 constexpr double kAtmosphere = 101325.0;     ///< [Pa]
 constexpr double kVapourPressure = 2.34e3;   ///< of water at 20 °C [Pa]
 
-/// Validity limits of the underwater laws in charge radii R/R0 (benchmarks.md §C).
+/// Validity limits of the underwater laws in charge radii R/R0.
 constexpr double kNearFieldMin = 2.0;    ///< below: contact/bubble regime, no law here
 constexpr double kNearFieldMax = 6.0;    ///< [2, 6): near field (replaceable law)
 constexpr double kZyBranchBreak = 12.0;  ///< ZY: 1.5 power up to here, 1.13 power beyond

@@ -1,4 +1,4 @@
-// Essential boundary conditions on the non-interpolating RK approximation (notes §5, Günther &
+// Essential boundary conditions on the non-interpolating RK approximation (, Günther &
 // Liu 1998): the physical value at a constrained particle, Σ_j N_j(X_i) a_j·n, is prescribed
 // through Lagrange multipliers with the lumped mass,
 //   a = M⁻¹(f − Gᵀλ),  λ = (G M⁻¹ Gᵀ)⁻¹ (G M⁻¹ f − ā),

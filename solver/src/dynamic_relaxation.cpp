@@ -1,4 +1,4 @@
-// Quasi-static analysis by dynamic relaxation with kinetic damping (notes §4, seed §4.3–4.4).
+// Quasi-static analysis by dynamic relaxation with kinetic damping (, seed §4.3–4.4).
 //
 // The load is ramped in solver.load_steps equal increments, λ = k / load_steps, of the loads
 // evaluated at t_ref = end_time (0 if none is given; follower pressures follow the current
@@ -55,7 +55,7 @@ void runDynamicRelaxation(ShellModel& shell, ShellState& state, double dt, RunOu
         acc[3 * i + d] = net[3 * i + d] / shell.mass.mass[i];
         alpha[3 * i + d] = netm[3 * i + d] / shell.mass.inertia[i];
       }
-    // The M-orthogonal projection onto G a = 0 removes the reactions (notes §5).
+    // The M-orthogonal projection onto G a = 0 removes the reactions (docs/solver.md).
     if (bc.size() > 0) bc.project(acc, alpha);
     for (std::size_t i = 0; i < n; ++i)
       for (int d = 0; d < 3; ++d) {

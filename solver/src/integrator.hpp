@@ -1,4 +1,4 @@
-// Central-difference time integration (Newmark β = 0, γ = ½; seed Eqs. 19–27, notes §4).
+// Central-difference time integration (Newmark β = 0, γ = ½; seed Eqs. 19–27,).
 //
 // Translational and angular velocities live at half steps:
 //   v^{n+1/2} = v^{n-1/2} + Δt M⁻¹ (f_ext − f_int)^n,   x^{n+1} = x^n + Δt v^{n+1/2},

@@ -1,4 +1,4 @@
-// External loads (notes §7) and their registry.
+// External loads (docs/solver.md) and their registry.
 #include "loads.hpp"
 
 #include <algorithm>

@@ -1,4 +1,4 @@
-// External loads of the shell (formulation notes §7), one registry by type name: adding a load
+// External loads of the shell (docs/solver.md), one registry by type name: adding a load
 // type is one factory in loads.cpp. Loads add to generalised forces and moments (3N each):
 // pressures through the stress-point shape functions, f_I += N_I(s) p n_s a_s; point forces
 // through the particle shape functions of the nearest particle, f_J += N_J(X_P) F, which is
@@ -84,7 +84,7 @@ class ExternalLoads {
 /// γ = 0 returns undampedCritical; ω → 0 gives 2/γ.
 double dampedCriticalStep(double undampedCritical, double dampingRate);
 
-/// Seed Eq. 70 (as read in notes §7): p = peak exp(−t/tau) (scale/|x − x_c|)^exponent [Pa].
+/// Seed Eq. 70 (as read in): p = peak exp(−t/tau) (scale/|x − x_c|)^exponent [Pa].
 double cabinBlastPressure(double t, double distance, double peak = 44.1e6, double tau = 2.84e-5,
                           double scale = 0.2714, double exponent = 1.51);
 

@@ -1,4 +1,4 @@
-// Lumped row-sum mass (notes §4): m_I = Σ_s N_I(s) ρ h w_s, J_I = Σ_s N_I(s) ρ h³/12 w_s.
+// Lumped row-sum mass (docs/solver.md): m_I = Σ_s N_I(s) ρ h w_s, J_I = Σ_s N_I(s) ρ h³/12 w_s.
 #include "mass.hpp"
 
 #include <cstdio>

@@ -1,4 +1,4 @@
-// Lumped (row-sum) mass and rotational inertia of the RKPM shell (formulation notes §4).
+// Lumped (row-sum) mass and rotational inertia of the RKPM shell (docs/solver.md).
 #pragma once
 
 #include <string>

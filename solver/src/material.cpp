@@ -1,4 +1,4 @@
-// Shell J2 return mapping with σ33 = 0 in the yield function (seed §3.3, Algorithm 1; notes §6).
+// Shell J2 return mapping with σ33 = 0 in the yield function (seed §3.3, Algorithm 1).
 // Derivations of every factor used here are in docs/material.md.
 #include "material.hpp"
 

@@ -1,4 +1,4 @@
-// Shell J2 elasto-plasticity with σ33 = 0 built into the yield function (seed §3, notes §6).
+// Shell J2 elasto-plasticity with σ33 = 0 built into the yield function (seed §3,).
 // Stress vector in the corotational local frame: σ = [σ11, σ22, σ12, σ13, σ23];
 // strain vector with engineering shears: ε = [ε11, ε22, γ12, γ13, γ23].
 // returnMap is a pure function on one thickness point so that a test can call it with numbers.

@@ -1,4 +1,4 @@
-// Fixed-radius neighbour search over the particles with support-domain cutting (notes §2, §8):
+// Fixed-radius neighbour search over the particles with support-domain cutting (docs/solver.md):
 // a query made for component c only returns particles that are members of c, which includes
 // the junction-line particles c shares with other components.
 #pragma once

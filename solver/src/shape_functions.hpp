@@ -1,4 +1,4 @@
-// Reproducing-kernel shape functions (notes §2): bilinear basis [1, ξ, η, ξη], cubic B-spline
+// Reproducing-kernel shape functions (docs/solver.md): bilinear basis [1, ξ, η, ξη], cubic B-spline
 // window of radius a = ĉ·Δ, neighbours cut by component. Lagrangian kernel: computed once in
 // the reference configuration and stored in CSR order.
 #pragma once
@@ -21,7 +21,7 @@ struct ShapeFunctionTable {
   std::size_t numPoints() const { return offset.empty() ? 0 : offset.size() - 1; }
 };
 
-/// Cubic B-spline window w(r), r = distance / a (notes §2); zero for r ≥ 1.
+/// Cubic B-spline window w(r), r = distance / a (docs/solver.md); zero for r ≥ 1.
 double cubicSplineWindow(double r);
 
 /// Values and first derivatives at stress points. Throws shiprk::Error naming the stress point

@@ -1,4 +1,4 @@
-// Internal forces of the RKPM Hughes–Liu shell; see shell_kinematics.hpp and notes §3
+// Internal forces of the RKPM Hughes–Liu shell; see shell_kinematics.hpp and
 // (seed Eqs. 3–5 for the corotational frame, Eqs. 15, 17 for the internal force and moment).
 #include "shell_kinematics.hpp"
 
@@ -27,7 +27,7 @@ inline double norm3(const double a[3]) {
   return std::sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]);
 }
 
-/// Corotational frame (notes §3): rows of q are e1, e2, e3 in global components.
+/// Corotational frame (docs/solver.md): rows of q are e1, e2, e3 in global components.
 inline bool frame(const double t1[3], const double t2[3], double q[3][3]) {
   const double n1 = norm3(t1);
   if (!(n1 > 0.0)) return false;

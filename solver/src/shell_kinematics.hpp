@@ -1,4 +1,4 @@
-// Internal forces of the RKPM degenerated-continuum (Hughes–Liu) shell, formulation notes §3.
+// Internal forces of the RKPM degenerated-continuum (Hughes–Liu) shell,.
 //
 //   x(ξ,η,ζ) = Σ_I N_I (x_I + ζ h_I/2 y_I),   v = Σ_I N_I (v_I + ζ h_I/2 ω_I × y_I),   ζ ∈ [−1, 1]
 //

@@ -1,8 +1,8 @@
-// Structure-of-arrays state of the RKPM degenerated-continuum shell (formulation notes §1, §3, §4).
+// Structure-of-arrays state of the RKPM degenerated-continuum shell (docs/solver.md).
 //
 // Translational and rotational velocities are shared by all memberships of a particle (a
 // junction particle moves as one point); fibers are per membership (one per component the
-// particle belongs to). Velocities live at half steps (central difference, notes §4).
+// particle belongs to). Velocities live at half steps (central difference,).
 // Everything is in the global frame, SI units.
 #pragma once
 

@@ -1,4 +1,4 @@
-// Stress points: one per integration cell, at its centroid, weight = cell area (notes §1).
+// Stress points: one per integration cell, at its centroid, weight = cell area (docs/solver.md).
 // Each carries its reference lamina frame (e1, e2 tangent, e3 normal) in which the 2-D RK
 // offsets ξ, η are measured. Structure of arrays, indexed like the model's cells.
 #pragma once

@@ -1,4 +1,4 @@
-// Stable step by power iteration on M⁻¹K (notes §4).
+// Stable step by power iteration on M⁻¹K (docs/solver.md).
 #include "time_step.hpp"
 
 #include <algorithm>

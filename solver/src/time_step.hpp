@@ -1,4 +1,4 @@
-// Stable time step of the explicit shell (notes §4): power iteration on M⁻¹K, the linearised
+// Stable time step of the explicit shell (docs/solver.md): power iteration on M⁻¹K, the linearised
 // internal-force operator at the reference state (translations and rotations), and the
 // element-like bound Δ_min / c for the report.
 #pragma once

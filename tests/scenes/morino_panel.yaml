@@ -1,5 +1,5 @@
 # Seed §4.2: 120° cylindrical panel (Morino, Leech, Witmer 1971) under a normal velocity impulse.
-# The axis runs along x through the origin; the crown points along +z (benchmarks.md §4.2).
+# The axis runs along x through the origin; the crown points along +z.
 title: Morino cylindrical panel under velocity impulse (seed 4.2)
 geometry:
   - type: cylindrical_panel

@@ -1,4 +1,4 @@
-# Seed §4.1: simply supported plate under step pressure, 27 x 27 particles (benchmarks.md §4.1).
+# Seed §4.1: simply supported plate under step pressure, 27 x 27 particles.
 title: Simply supported plate under step pressure (seed 4.1)
 materials:
   al: {E: 69e9, nu: 0.3, density: 2700, yield_stress: 2.068e8, hardening: 0}

@@ -1,5 +1,5 @@
 // Blast-load laws (solver/src/blast.hpp, docs/loads.md). Reference numbers are hand-computed
-// from the printed formulas (benchmarks.md §C, §4.5) with W^{1/3} and R0 worked out separately;
+// from the printed formulas with W^{1/3} and R0 worked out separately;
 // relative tolerance 1e-6 unless stated (the hand values carry 7 significant digits).
 #include <gtest/gtest.h>
 
@@ -132,8 +132,8 @@ TEST(Blast, StandoffOutsideTheLawsIsAnError) {
 }
 
 TEST(Blast, CabinPeakOnNearestShellPoint) {
-  // benchmarks.md §4.5: 44.1e6 (0.2714/0.25)^1.51 ≈ 50 MPa at the shell point 0.25 m from x_c.
-  // With W^{1/3} = 0.02^{1/3} = 0.2714418 exactly: 49.93453 MPa.
+  // Peng et al. (2019), Section 4.5: 44.1e6 (0.2714/0.25)^1.51 ≈ 50 MPa at the shell point 0.25 m
+  // from x_c. With W^{1/3} = 0.02^{1/3} = 0.2714418 exactly: 49.93453 MPa.
   const CabinBlast b;
   const Vec3 nearest{0.7, 0.0, 0.75};
   expectRel(b.pressure(nearest, 0.0), 4.993453e7);

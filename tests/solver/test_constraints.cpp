@@ -1,4 +1,4 @@
-// Essential boundary conditions by Lagrange multipliers on the physical values (notes §5).
+// Essential boundary conditions by Lagrange multipliers on the physical values (docs/solver.md).
 #include <gtest/gtest.h>
 
 #include <algorithm>

@@ -1,5 +1,5 @@
 // Explicit dynamics and dynamic relaxation of the RKPM shell (solver/src/analysis.cpp and
-// friends, docs/solver.md) against the analytical checks of benchmarks.md table A.
+// friends, docs/solver.md) against analytical solutions (docs/validation.md).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -311,11 +311,12 @@ TEST(ShellDynamics, BlowUpIsCaught) {
   EXPECT_FALSE(std::filesystem::exists(path));
 }
 
-// The seed's cabin pressure (notes §7): 44.1 MPa × (0.2714/R)^1.51 at t = 0.
+// The seed's cabin pressure (docs/solver.md): 44.1 MPa × (0.2714/R)^1.51 at t = 0.
 TEST(ShellLoads, CabinBlastPressure) {
   EXPECT_NEAR(cabinBlastPressure(0.0, 0.2714), 44.1e6, 1e-6);
   EXPECT_NEAR(cabinBlastPressure(2.84e-5, 0.2714), 44.1e6 / std::exp(1.0), 1e-6);
-  EXPECT_NEAR(cabinBlastPressure(0.0, 0.25) / 1e6, 49.97, 0.05);  // benchmarks.md §4.5: ≈ 50 MPa
+  EXPECT_NEAR(cabinBlastPressure(0.0, 0.25) / 1e6, 49.97,
+              0.05);  // Peng et al. (2019), Section 4.5: ≈ 50 MPa
 }
 
 // Loads of an unknown type are refused with the list of known ones.

@@ -1,5 +1,5 @@
-// RKPM shape functions (notes §2): reproducing conditions to round-off on regular, scattered and
-// curved clouds, derivatives against finite differences, support-domain cutting, and the error
+// RKPM shape functions (docs/solver.md): reproducing conditions to round-off on regular, scattered
+// and curved clouds, derivatives against finite differences, support-domain cutting, and the error
 // for a too-small support.
 #include <gtest/gtest.h>
 #include <omp.h>
@@ -399,7 +399,7 @@ TEST(ShapeFunctions, ParticleValuesReproduceLinearFields) {
     worstInterp = std::max(worstInterp, std::abs(self - 1.0));
   }
   EXPECT_LT(worst, 1e-12);
-  EXPECT_GT(worstInterp, 0.1);  // RK functions are not interpolating (notes §2)
+  EXPECT_GT(worstInterp, 0.1);  // RK functions are not interpolating (docs/solver.md)
 }
 
 TEST(ShapeFunctions, TableDoesNotDependOnThreadCount) {

@@ -1,4 +1,4 @@
-// The seed's examples (benchmarks.md §4.1–4.4): the comparison machinery, the scenes of
+// The seed's examples (Peng et al. 2019, Sections 4.1–4.4): the comparison machinery, the scenes of
 // ship-models/validation/, and the runs that fit the default test time (label validation).
 // The quasi-static runs (§4.3, §4.4) are in tests/validation_slow/ (label slow).
 // docs/validation.md has the numbers.
@@ -74,7 +74,8 @@ TEST(CompareCsv, ReportsMissingColumnBadNumberAndTimeOrder) {
 // its curve: peak and time exactly (7 digits written), min and max over 2.5–5 ms exactly, the
 // mean within 0.1% (the summary's mean is a sample mean, ours a time average).
 TEST(CompareCsv, PeakAndWindowReproduceTheReferenceSummary) {
-  const std::string dir = std::string(SHIPRK_SOURCE_DIR) + "/tests/validation/reference-data/plate-step-pressure/";
+  const std::string dir =
+      std::string(SHIPRK_SOURCE_DIR) + "/tests/validation/reference-data/plate-step-pressure/";
   const Curve c = readCsvColumns(dir + "qeph_64x64_ss-movable_5ms.csv", "time_s", "w_centre_m");
   const Peak pk = peakOf(c);
   EXPECT_NEAR(pk.value, 0.0585497, 1e-7);

@@ -1,5 +1,6 @@
-// Validation of the RKPM shell against table A of benchmarks.md at resolutions too slow for
-// the unit suite (label validation). Tolerances are the table's; docs/solver.md has the numbers.
+// Validation of the RKPM shell against analytical and published references (docs/validation.md) at
+// resolutions too slow for the unit suite (label validation). Tolerances are the table's;
+// docs/solver.md has the numbers.
 #include <gtest/gtest.h>
 
 #include <Eigen/SparseCore>

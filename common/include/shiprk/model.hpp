@@ -16,26 +16,26 @@ namespace shiprk {
 
 using Vec3 = std::array<double, 3>;
 
-/// Material parameters of the shell J2 model (formulation notes §6). A material with an
+/// Material parameters of the shell J2 model (docs/solver.md). A material with an
 /// infinite yield stress is linear elastic.
 struct Material {
   std::string name;
-  double youngsModulus = 0.0;  ///< E [Pa]
-  double poissonRatio = 0.0;   ///< ν [-]
-  double density = 0.0;        ///< ρ [kg/m³]
+  double youngsModulus = 0.0;                                    ///< E [Pa]
+  double poissonRatio = 0.0;                                     ///< ν [-]
+  double density = 0.0;                                          ///< ρ [kg/m³]
   double yieldStress = std::numeric_limits<double>::infinity();  ///< κ0 [Pa]
-  double isotropicHardening = 0.0;  ///< Ep [Pa], κ = κ0 + Ep·r
-  double kinematicHardening = 0.0;  ///< H' [Pa], back-stress modulus
-  double cowperSymondsC = 0.0;      ///< C [1/s]; 0 = rate independent
-  double cowperSymondsP = 0.0;      ///< p [-]
-  double failureStrain = 0.0;       ///< equivalent plastic strain at failure; 0 = none given
+  double isotropicHardening = 0.0;                               ///< Ep [Pa], κ = κ0 + Ep·r
+  double kinematicHardening = 0.0;                               ///< H' [Pa], back-stress modulus
+  double cowperSymondsC = 0.0;                                   ///< C [1/s]; 0 = rate independent
+  double cowperSymondsP = 0.0;                                   ///< p [-]
+  double failureStrain = 0.0;          ///< equivalent plastic strain at failure; 0 = none given
   double shearCorrection = 5.0 / 6.0;  ///< k_s [-]
 
   bool isElastic() const { return !(yieldStress < std::numeric_limits<double>::infinity()); }
 };
 
 /// A component is one plate field, deck, bulkhead, stiffener web or flange. Support domains
-/// are cut at component boundaries (notes §2, §8).
+/// are cut at component boundaries (docs/solver.md).
 struct Component {
   std::string name;
   std::string kind;        ///< "plate", "shell", "hull", "deck", "bulkhead", "web", "flange", ...
@@ -61,7 +61,8 @@ struct ParticleModel {
   std::vector<double> memberThickness;  ///< size K [m]
 
   // --- integration cells (size M): triangles or quads, CSR over cells -----------------------
-  std::vector<int> cellOffset;     ///< size M+1; 3 or 4 nodes per cell, counter-clockwise about the fiber
+  std::vector<int>
+      cellOffset;  ///< size M+1; 3 or 4 nodes per cell, counter-clockwise about the fiber
   std::vector<int> cellNodes;      ///< particle indices
   std::vector<int> cellComponent;  ///< size M
 
@@ -70,8 +71,8 @@ struct ParticleModel {
   std::map<std::string, std::vector<int>> particleSets;  ///< named sets (edges, loaded patch, ...)
 
   // --- provenance --------------------------------------------------------------------------
-  std::string sceneText;   ///< the scene that built this model (resolved)
-  std::string sceneHash;   ///< hex digest of sceneText
+  std::string sceneText;        ///< the scene that built this model (resolved)
+  std::string sceneHash;        ///< hex digest of sceneText
   double nominalSpacing = 0.0;  ///< global particle spacing Δ [m]
 
   std::size_t numParticles() const { return x.size(); }

@@ -104,7 +104,7 @@ struct Resolution {
   double grading = 1.3;  ///< growth ratio of spacing away from refined regions
 };
 
-/// Essential boundary condition, imposed on physical values (notes §5).
+/// Essential boundary condition, imposed on physical values (docs/solver.md).
 struct BoundarySpec {
   std::string type;  ///< "simply_supported", "clamped", "symmetry", "fix", "prescribed_velocity"
   Region region;

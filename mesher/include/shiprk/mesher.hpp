@@ -1,6 +1,6 @@
 // Mesher stage: scene geometry (built-in generators, .geo, STEP/IGES) → particle model.
 // Uses gmsh with its OpenCASCADE kernel; components are fragmented so that junction lines
-// share particles, and every particle records the components it belongs to (notes §1, §8).
+// share particles, and every particle records the components it belongs to (docs/solver.md).
 #pragma once
 
 #include <cstddef>

@@ -1,5 +1,5 @@
 // Solver stage: RKPM Mindlin (degenerated-continuum) shell, J2 plasticity with σ33 = 0,
-// explicit central-difference dynamics or dynamic relaxation (formulation notes §1–7).
+// explicit central-difference dynamics or dynamic relaxation (docs/solver.md).
 #pragma once
 
 #include <functional>
