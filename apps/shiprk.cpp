@@ -1,11 +1,18 @@
 // shiprk: the command-line front end. Thin by design: it parses the command line, calls one
 // stage library per subcommand, and turns errors into one clear message and a non-zero exit.
+#include <fcntl.h>
 #include <omp.h>
+#include <sys/file.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <cstring>
 #include <ctime>
 #include <filesystem>
 #include <fstream>
@@ -31,7 +38,7 @@ namespace {
 
 struct GlobalOptions {
   std::string outDir = "out";
-  int threads = 0;  // 0 = all cores
+  int threads = 0;  // 0 = OMP_NUM_THREADS if set, else all cores
   bool verbose = false;
   bool quiet = false;
 };
@@ -74,18 +81,133 @@ void say(const GlobalOptions& g, const std::string& line) {
   if (!g.quiet) std::cout << line << std::endl;
 }
 
-/// Exit statuses of `shiprk run` besides 0 (complete) and 1 (error), docs/reliability.md.
+/// Exit statuses of every subcommand (docs/cli.md).
+constexpr int kExitInput = 1;        // a scene, model or results file missing or wrong
+constexpr int kExitUsage = 2;        // the command line
 constexpr int kExitStopped = 3;      // stopped by SIGINT/SIGTERM after writing a checkpoint
 constexpr int kExitWriteFailed = 4;  // a write failed (disk full, I/O error); checkpoint intact
+constexpr int kExitRunFailed = 5;    // the analysis blew up, diverged or did not converge
+constexpr int kExitBusy = 6;         // the output folder is in use by another shiprk process
 
-std::string human(double seconds) {
-  std::ostringstream s;
-  s.precision(3);
-  s << seconds << " s";
-  return s.str();
+/// A command line that cannot be carried out as given (exit 2).
+class UsageError : public shiprk::Error {
+ public:
+  using Error::Error;
+};
+
+/// The output folder is locked by another shiprk process (exit 6).
+class FolderBusy : public shiprk::Error {
+ public:
+  using Error::Error;
+};
+
+/// Three significant digits: "1.19e-06", "0.25", "1.23e+03".
+std::string sig3(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.3g", v);
+  return b;
 }
 
-int threadsOf(const GlobalOptions& g) { return g.threads > 0 ? g.threads : omp_get_num_procs(); }
+std::string human(double seconds) { return sig3(seconds) + " s"; }
+
+/// More threads than this many per core only make the threads wait on each other (spinning
+/// barriers), and far more end in libgomp failing to create them.
+constexpr int kThreadsPerCore = 4;
+
+/// -j N, else OMP_NUM_THREADS, else all cores; refuses counts beyond kThreadsPerCore per core.
+int resolveThreads(int requested) {
+  const int cores = omp_get_num_procs();
+  const int limit = kThreadsPerCore * cores;
+  const auto refuse = [&](const std::string& given) {
+    return UsageError(given + ": more than " + std::to_string(kThreadsPerCore) +
+                      " threads per core (" + std::to_string(cores) +
+                      " cores here), expected 1 to " + std::to_string(limit));
+  };
+  if (requested > 0) {
+    if (requested > limit) throw refuse("--threads " + std::to_string(requested));
+    return requested;
+  }
+  if (const char* env = std::getenv("OMP_NUM_THREADS"); env && *env) {
+    // libgomp's form is a list ("4,2") for nested levels: the first is the one used here.
+    char* end = nullptr;
+    errno = 0;
+    const long v = std::strtol(env, &end, 10);
+    if (end != env && v > 0 && (*end == '\0' || *end == ',')) {
+      if (v > limit || errno == ERANGE) throw refuse(std::string("OMP_NUM_THREADS=") + env);
+      return static_cast<int>(v);
+    }
+  }
+  return cores;
+}
+
+int threadsOf(const GlobalOptions& g) { return g.threads; }
+
+/// Takes an exclusive lock on DIR/.lock (creating DIR) for the rest of the process's life, so
+/// that two shiprk processes never write into one output folder. The lock is flock(2)'s: the
+/// kernel drops it when the process ends, however it ends, so a stale lock file locks nothing.
+/// The holder's PID is written into the file for the message of the one refused.
+void lockOutputFolder(const fs::path& dir) {
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec)
+    throw shiprk::WriteError(dir.string() + ": cannot create the output folder: " + ec.message());
+  const fs::path path = dir / ".lock";
+  // Kept open to the end (never closed): closing the descriptor would release the lock.
+  const int fd = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  if (fd < 0)
+    throw shiprk::WriteError(path.string() +
+                             ": cannot create the lock file: " + std::strerror(errno));
+  if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
+    const int err = errno;
+    if (err != EWOULDBLOCK) {
+      ::close(fd);
+      throw shiprk::WriteError(path.string() +
+                               ": cannot lock the output folder: " + std::strerror(err));
+    }
+    char buf[32] = {};
+    const ssize_t got = ::pread(fd, buf, sizeof buf - 1, 0);
+    ::close(fd);
+    std::string pid = got > 0 ? std::string(buf, static_cast<std::size_t>(got)) : "";
+    while (!pid.empty() && (pid.back() == '\n' || pid.back() == ' ')) pid.pop_back();
+    throw FolderBusy(dir.string() + ": the output folder is in use by another shiprk process" +
+                     (pid.empty() ? std::string() : " (PID " + pid + ")") +
+                     ", expected a folder no other shiprk is writing: wait for it to end, or "
+                     "choose another -o");
+  }
+  const std::string pid = std::to_string(::getpid()) + "\n";
+  if (::ftruncate(fd, 0) != 0 ||
+      ::pwrite(fd, pid.data(), pid.size(), 0) != static_cast<ssize_t>(pid.size()))
+    throw shiprk::WriteError(path.string() +
+                             ": cannot write the lock file: " + std::strerror(errno));
+}
+
+/// Refuses, before anything reads it, an input that is missing or is not a regular file.
+void checkInputFile(const std::string& path, const std::string& expected) {
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0) {
+    const int err = errno;
+    if (err == ENOENT) {
+      std::error_code ec;
+      throw shiprk::Error(path + ": not found (looked in " + fs::absolute(path, ec).string() +
+                          "), expected " + expected);
+    }
+    throw shiprk::Error(path + ": cannot read it: " + std::strerror(err) + ", expected " +
+                        expected);
+  }
+  if (S_ISDIR(st.st_mode)) throw shiprk::Error(path + ": is a directory, expected " + expected);
+  if (!S_ISREG(st.st_mode))
+    throw shiprk::Error(path + ": is " +
+                        (S_ISCHR(st.st_mode) || S_ISBLK(st.st_mode) ? "a device"
+                         : S_ISFIFO(st.st_mode)                     ? "a pipe"
+                         : S_ISSOCK(st.st_mode)                     ? "a socket"
+                                                                    : "not a regular file") +
+                        ", expected " + expected);
+}
+
+shiprk::Scene readScene(const std::string& path) {
+  checkInputFile(path, "a scene file (YAML)");
+  return shiprk::parseScene(path);
+}
 
 void printWarnings(const GlobalOptions& g, const std::vector<std::string>& warnings) {
   (void)g;  // warnings are shown even with -q: they may change what the user does next
@@ -109,7 +231,7 @@ shiprk::ParticleModel meshScene(const GlobalOptions& g, const shiprk::Scene& sce
   try {
     shiprk::writeModel(modelPath, model);
   } catch (const shiprk::Error& e) {
-    throw shiprk::WriteError(std::string("disk full / write failed: ") + e.what());
+    throw shiprk::WriteError(std::string("write failed: ") + e.what());
   }
   shiprk::writePreview(previewPath, model);
   say(g, "mesh: " + std::to_string(model.numParticles()) + " particles, " +
@@ -121,20 +243,69 @@ shiprk::ParticleModel meshScene(const GlobalOptions& g, const shiprk::Scene& sce
 }
 
 int cmdMesh(const GlobalOptions& g, const std::string& scenePath) {
-  const auto scene = shiprk::parseScene(scenePath);
+  const auto scene = readScene(scenePath);
+  lockOutputFolder(g.outDir);
   printWarnings(g, scene.warnings);
   meshScene(g, scene);
   return 0;
 }
 
+/// What a model given with --model and the scene disagree on, for a warning; empty if they
+/// agree. The model keeps the text of the scene it was meshed from (h5io.cpp): the scene's
+/// geometry, resolution and materials are compared with that scene's, so that another load
+/// case of the same structure is no reason to warn.
+std::string modelSceneMismatch(const shiprk::ParticleModel& model, const shiprk::Scene& scene,
+                               const std::string& modelPath) {
+  if (model.sceneHash == scene.hash) return "";
+  const std::string tail = "; run it with the scene it was meshed from, or mesh this one";
+  if (model.sceneText.empty())
+    return modelPath + " does not record the scene it was meshed from" + tail;
+  shiprk::Scene built;
+  try {
+    built = shiprk::parseSceneText(model.sceneText, scene.path);
+  } catch (const shiprk::Error&) {  // e.g. its CAD file is not beside this scene
+    return "the model " + modelPath + " was meshed from another scene than " + scene.path +
+           " (or another version of it)" + tail;
+  }
+  const auto geometry = [](const shiprk::Scene& sc) {
+    std::string d;
+    for (const auto& gs : sc.geometry)
+      d += (d.empty() ? "" : ", ") + gs.name + " (" + sig3(gs.thickness) + " m, " + gs.material +
+           ")";
+    return "[" + d + "]";
+  };
+  const auto materials = [](const shiprk::Scene& sc) {
+    std::string d;
+    for (const auto& [name, m] : sc.materials) d += (d.empty() ? "" : ", ") + name;
+    return "[" + d + "]";
+  };
+  std::vector<std::string> differ;
+  if (geometry(scene) != geometry(built))
+    differ.push_back("geometry: " + geometry(built) + " against " + geometry(scene));
+  if (scene.resolution.spacing != built.resolution.spacing)
+    differ.push_back("resolution.spacing: " + sig3(built.resolution.spacing) + " m against " +
+                     sig3(scene.resolution.spacing) + " m");
+  if (materials(scene) != materials(built))
+    differ.push_back("materials: " + materials(built) + " against " + materials(scene));
+  if (differ.empty()) return "";
+  std::string what;
+  for (const auto& d : differ) what += (what.empty() ? "" : ", ") + d;
+  return "the model " + modelPath + " was meshed from another scene than " + scene.path +
+         ": they differ in " + what + tail;
+}
+
 int cmdRun(const GlobalOptions& g, const std::string& scenePath, std::string modelPath,
            bool checkOnly, bool restart) {
-  fs::create_directories(g.outDir);
+  lockOutputFolder(g.outDir);
   gLog = std::make_unique<RunLog>(fs::path(g.outDir) / "run.log");
   logLine("shiprk " + std::string(SHIPRK_VERSION) + " run " + scenePath + " -o " + g.outDir +
           (restart ? " --restart" : "") + (checkOnly ? " --check" : ""));
-  const auto scene = shiprk::parseScene(scenePath);
+  const auto scene = readScene(scenePath);
   printWarnings(g, scene.warnings);
+  const std::string checkpointPath = (fs::path(g.outDir) / "checkpoint.h5").string();
+  // A refused restart must leave the unfinished run as it was: refuse before meshing or
+  // writing scene.yaml.
+  if (restart && !checkOnly) shiprk::checkRestart(scene, checkpointPath);
   shiprk::ParticleModel model;
   if (modelPath.empty()) {
     const fs::path p = fs::path(g.outDir) / "model.h5";
@@ -157,7 +328,10 @@ int cmdRun(const GlobalOptions& g, const std::string& scenePath, std::string mod
       model = meshScene(g, scene);
     }
   } else {
+    checkInputFile(modelPath, "a particle model (model.h5)");
     model = shiprk::readModel(modelPath);
+    if (const std::string w = modelSceneMismatch(model, scene, modelPath); !w.empty())
+      printWarnings(g, {w});
   }
   {  // the resolved scene travels with its results
     std::ofstream copy(fs::path(g.outDir) / "scene.yaml");
@@ -172,7 +346,7 @@ int cmdRun(const GlobalOptions& g, const std::string& scenePath, std::string mod
   opt.threads = threadsOf(g);
   opt.verbose = g.verbose;
   opt.checkOnly = checkOnly;
-  opt.checkpointPath = (fs::path(g.outDir) / "checkpoint.h5").string();
+  opt.checkpointPath = checkpointPath;
   opt.restart = restart;
   opt.handleSignals = true;
   // Progress goes to the log always and to the terminal unless -q.
@@ -184,8 +358,8 @@ int cmdRun(const GlobalOptions& g, const std::string& scenePath, std::string mod
   };
   const auto info = shiprk::runAnalysis(scene, model, opt);
   if (checkOnly) {
-    say(g, "check: stable time step " + std::to_string(info.stableTimeStep) + " s, using " +
-               std::to_string(info.timeStep) + " s");
+    say(g, "check: stable time step " + human(info.stableTimeStep) + ", using " +
+               human(info.timeStep));
     return 0;
   }
   if (info.signal != 0) {  // shown with -q too: the user asked for it and must know what to do
@@ -235,6 +409,8 @@ shiprk::PostSummary postCheckpoint(const GlobalOptions& g, const std::string& pa
 
 int cmdPost(const GlobalOptions& g, const std::string& resultsPath, shiprk::PostOptions opt,
             bool asJson) {
+  checkInputFile(resultsPath, "a results file (results.h5) or a checkpoint (checkpoint.h5)");
+  lockOutputFolder(g.outDir);
   opt.outDir = g.outDir;
   const auto summary = shiprk::fileKind(resultsPath) == "shiprk-checkpoint"
                            ? postCheckpoint(g, resultsPath, opt, asJson)
@@ -282,6 +458,7 @@ json modelJson(const shiprk::ParticleModel& m) {
 }
 
 int cmdInfo(const GlobalOptions& g, const std::string& path, bool asJson) {
+  checkInputFile(path, "a model or results file (model.h5, results.h5)");
   const std::string kind = shiprk::fileKind(path);
   json j;
   j["file"] = path;
@@ -340,7 +517,7 @@ int cmdInfo(const GlobalOptions& g, const std::string& path, bool asJson) {
     if (j.contains("run")) {
       say(g, "  run: " + j["run"]["status"].get<std::string>() + ", " +
                  std::to_string(j["run"]["steps"].get<long>()) + " steps, dt " +
-                 std::to_string(j["run"]["time_step_s"].get<double>()) + " s, " +
+                 human(j["run"]["time_step_s"].get<double>()) + ", " +
                  std::to_string(j["frame_times_s"].size()) + " frames");
       say(g, "  peak displacement " + std::to_string(j["peak"]["displacement_m"].get<double>()) +
                  " m, peak plastic strain " +
@@ -353,6 +530,8 @@ int cmdInfo(const GlobalOptions& g, const std::string& path, bool asJson) {
 /// Speed against accuracy: the study logic is in post/src/study.cpp; here only the meshing and
 /// running of each setting is wired in.
 int cmdStudy(const GlobalOptions& g, shiprk::StudyOptions opt, const std::string& tolerance) {
+  checkInputFile(opt.scenePath, "a scene file (YAML)");
+  lockOutputFolder(g.outDir);
   opt.outDir = g.outDir;
   opt.tolerancePct = shiprk::parseTolerancePct(tolerance);
   if (!g.quiet) opt.say = [](const std::string& line) { std::cout << line << std::endl; };
@@ -382,6 +561,88 @@ int cmdStudy(const GlobalOptions& g, shiprk::StudyOptions opt, const std::string
   return 0;
 }
 
+/// `example-scene -o FILE|DIR`: the scene into FILE, or DIR/example-scene.yaml; never over an
+/// existing file, and complete or not at all (written to a temporary name, renamed in).
+int cmdExampleScene(const GlobalOptions& g, const std::string& target) {
+  if (target.empty()) {
+    std::cout << shiprk::defaultSceneText();
+    return 0;
+  }
+  fs::path file = target;
+  std::error_code ec;
+  const bool dir = fs::is_directory(target, ec) || target.back() == '/';
+  if (dir) {
+    lockOutputFolder(target);
+    file = fs::path(target) / "example-scene.yaml";
+  } else if (file.has_parent_path() && !fs::is_directory(file.parent_path(), ec)) {
+    throw UsageError(target + ": the folder " + file.parent_path().string() +
+                     " does not exist, expected -o FILE in an existing folder, or -o DIR/");
+  }
+  if (fs::exists(file, ec))
+    throw UsageError(file.string() +
+                     ": exists, expected a new file (remove it, or choose another "
+                     "-o)");
+  const fs::path tmp = file.string() + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::binary);
+    out << shiprk::defaultSceneText();
+    out.flush();
+    if (!out) {
+      const int err = errno;
+      out.close();
+      fs::remove(tmp, ec);
+      throw shiprk::WriteError(tmp.string() + ": write failed: " + std::strerror(err));
+    }
+  }
+  fs::rename(tmp, file, ec);
+  if (ec) {
+    fs::remove(tmp, ec);
+    throw shiprk::WriteError(file.string() + ": write failed: " + ec.message());
+  }
+  say(g, "scene: " + file.string());
+  return 0;
+}
+
+/// Levenshtein distance, for "did you mean" on a mistyped subcommand.
+std::size_t editDistance(const std::string& a, const std::string& b) {
+  std::vector<std::size_t> row(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    std::size_t diag = row[0];
+    row[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t up = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      diag = up;
+    }
+  }
+  return row[b.size()];
+}
+
+/// "unknown command 'rnu', did you mean 'run'?" when WORD is not a subcommand; empty if it is.
+std::string unknownCommand(const CLI::App& app, const std::string& word) {
+  std::string best;
+  std::size_t bestDistance = std::string::npos;
+  std::string all;
+  for (const CLI::App* sub : app.get_subcommands({})) {
+    const std::string& name = sub->get_name();
+    if (name == word) return "";
+    all += (all.empty() ? "" : ", ") + name;
+    const std::size_t d = editDistance(word, name);
+    if (d < bestDistance) bestDistance = d, best = name;
+  }
+  std::string msg = "unknown command '" + word + "'";
+  // A transposition costs 2; more than that and half the word is another word.
+  if (bestDistance <= 2 && bestDistance < word.size()) msg += ", did you mean '" + best + "'?";
+  return msg + " (commands: " + all + "; shiprk --help)";
+}
+
+int fail(int code, const std::string& what) {
+  logLine("error: " + what);
+  std::cerr << "shiprk: error: " << what << "\n";
+  return code;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -391,7 +652,8 @@ int main(int argc, char** argv) {
   GlobalOptions g;
   auto addCommon = [&](CLI::App* c) {
     c->add_option("-o,--out", g.outDir, "output directory")->capture_default_str();
-    c->add_option("-j,--threads", g.threads, "OpenMP threads (default: all cores)");
+    c->add_option("-j,--threads", g.threads,
+                  "OpenMP threads (default: OMP_NUM_THREADS if set, else all cores)");
     c->add_flag("-v,--verbose", g.verbose, "more detail");
     c->add_flag("-q,--quiet", g.quiet, "no progress output");
   };
@@ -436,9 +698,7 @@ int main(int argc, char** argv) {
 
   bool infoJson = false;
   auto* info = app.add_subcommand("info", "what a model or results file holds");
-  info->add_option("FILE", infoPath, "model.h5 or results.h5")
-      ->required()
-      ->check(CLI::ExistingFile);
+  info->add_option("FILE", infoPath, "model.h5 or results.h5")->required();
   info->add_flag("--json", infoJson, "machine-readable output");
   addCommon(info);
 
@@ -462,44 +722,58 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   addCommon(study);
 
+  std::string exampleOut;
+  bool exampleQuiet = false;
   auto* example =
       app.add_subcommand("example-scene", "print a complete, commented scene to start from");
+  example->add_option("-o,--out", exampleOut,
+                      "write it to FILE, or to DIR/example-scene.yaml (default: standard output)");
+  example->add_flag("-q,--quiet", exampleQuiet, "do not say where it was written");
 
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    // --help and --version are "errors" with status 0; every other parse error is a usage
+    // error (CLI11's own statuses, 100 and up, are not part of shiprk's table).
+    if (e.get_exit_code() == 0) return app.exit(e);
+    if (argc > 1 && argv[1][0] != '-')
+      if (const std::string msg = unknownCommand(app, argv[1]); !msg.empty())
+        return fail(kExitUsage, msg);
+    app.exit(e);
+    return kExitUsage;
   }
-  if (g.threads < 0) {
-    std::cerr << "shiprk: error: --threads must be positive\n";
-    return 2;
-  }
+  if (g.threads < 0)
+    return fail(kExitUsage, "--threads " + std::to_string(g.threads) +
+                                ": expected a positive number of threads");
   try {
+    if (*example) {
+      g.quiet = exampleQuiet;
+      return cmdExampleScene(g, exampleOut);
+    }
+    g.threads = resolveThreads(g.threads);
     if (*mesh) return cmdMesh(g, scenePath);
     if (*run) return cmdRun(g, scenePath, modelPath, checkOnly, restart);
     if (*post) return cmdPost(g, resultsPath, postOpt, postJson);
     if (*info) return cmdInfo(g, infoPath, infoJson);
     if (*study) return cmdStudy(g, studyOpt, studyTolerance);
-    if (*example) {
-      std::cout << shiprk::defaultSceneText();
-      return 0;
-    }
+  } catch (const UsageError& e) {
+    return fail(kExitUsage, e.what());
+  } catch (const FolderBusy& e) {
+    return fail(kExitBusy, e.what());
   } catch (const shiprk::WriteError& e) {
-    logLine(std::string("error: ") + e.what());
-    std::cerr << "shiprk: error: " << e.what() << "\n";
-    return kExitWriteFailed;
+    return fail(kExitWriteFailed, e.what());
+  } catch (const shiprk::RunError& e) {
+    return fail(kExitRunFailed, e.what());
   } catch (const shiprk::Error& e) {
-    logLine(std::string("error: ") + e.what());
-    std::cerr << "shiprk: error: " << e.what() << "\n";
-    return 1;
-  } catch (const std::string& e) {  // gmsh throws strings
-    logLine("error: " + e);
-    std::cerr << "shiprk: error: " << e << "\n";
-    return 1;
+    return fail(kExitInput, e.what());
+  } catch (const std::string& e) {  // gmsh throws strings: about the geometry it was given
+    return fail(kExitInput, e);
+  } catch (const fs::filesystem_error& e) {  // creating folders and renaming files
+    return fail(kExitWriteFailed, e.what());
+  } catch (const std::bad_alloc&) {
+    return fail(kExitRunFailed, "out of memory");
   } catch (const std::exception& e) {
-    logLine(std::string("error: ") + e.what());
-    std::cerr << "shiprk: error: " << e.what() << "\n";
-    return 1;
+    return fail(kExitRunFailed, e.what());
   }
   return 0;
 }

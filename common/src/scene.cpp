@@ -1375,6 +1375,13 @@ void Parser::parseOutput(const Entry& section) {
                    (k[0] == 'n' ? "a gauge name" : "the position [x, y, z] in m"));
       Gauge g;
       g.name = text(*gm.find("name"), gm);
+      // The name becomes an HDF5 group of the results: refuse here what cannot be one, not
+      // after the whole run when the results are written.
+      if (g.name.empty() || g.name == "." || g.name.find('/') != std::string::npos)
+        fail(gm.find("name")->line, gm.keyPath("name"),
+             "gauge name '" + g.name +
+                 "' cannot be stored in the results, expected a non-empty name other than '.' "
+                 "without '/'");
       if (seen.count(g.name))
         fail(gm.find("name")->line, gm.keyPath("name"),
              "duplicate gauge name '" + g.name + "' (first on line " +

@@ -274,7 +274,7 @@ void guardWrite(const std::function<void()>& write, const std::string& after) {
   } catch (const WriteError&) {
     throw;
   } catch (const Error& e) {
-    throw WriteError("disk full / write failed: " + std::string(e.what()) + after);
+    throw WriteError("write failed: " + std::string(e.what()) + after);
   }
 }
 
@@ -592,10 +592,24 @@ std::string deformedStateFindings(const ShellModel& shell, const ShellState& sta
                 "has the largest velocity (%s m/s); ",
                 what.c_str(), state.time, step, worst, shell.model.x[worst], shell.model.y[worst],
                 shell.model.z[worst], nan ? "NaN/Inf" : num(std::sqrt(vmax)).c_str());
-  throw Error(where + findings + cause);
+  throw RunError(where + findings + cause);
 }
 
 }  // namespace
+
+void checkRestart(const Scene& scene, const std::string& checkpointPath) {
+  if (scene.solver.analysis == "quasi_static")
+    throw Error(
+        "restart: quasi-static (dynamic relaxation) runs write no checkpoints, so there is "
+        "nothing to continue; run again without --restart");
+  if (checkpointPath.empty()) throw Error("restart: no checkpoint file given");
+  if (!std::filesystem::exists(checkpointPath))
+    throw Error(checkpointPath +
+                ": no checkpoint to restart from (a run writes one every "
+                "solver.checkpoint_interval s of wall time or checkpoint_steps steps, "
+                "and when SIGINT or SIGTERM stops it; a run that finished removes it)");
+  checkCheckpointScene(checkpointPath, scene);
+}
 
 RunInfo runAnalysis(const Scene& scene, const ParticleModel& model, const RunOptions& options) {
   const auto wall0 = std::chrono::steady_clock::now();
@@ -619,17 +633,10 @@ RunInfo runAnalysis(const Scene& scene, const ParticleModel& model, const RunOpt
                 num(ctl.safetyFactor) + " is outside (0, 1]");
 
   const std::string& cpPath = options.checkpointPath;
-  if (options.restart && (quasi || cpPath.empty()))
-    throw Error(quasi ? "restart: quasi-static (dynamic relaxation) runs write no checkpoints, "
-                        "so there is nothing to continue; run again without --restart"
-                      : "restart: no checkpoint file given");
+  if (options.restart && (quasi || cpPath.empty() || !options.checkOnly))
+    checkRestart(scene, cpPath);
   if (!quasi && !cpPath.empty() && !options.checkOnly) {
     const bool there = std::filesystem::exists(cpPath);
-    if (options.restart && !there)
-      throw Error(cpPath +
-                  ": no checkpoint to restart from (a run writes one every "
-                  "solver.checkpoint_interval s of wall time or checkpoint_steps steps, "
-                  "and when SIGINT or SIGTERM stops it; a run that finished removes it)");
     if (!options.restart && there)
       throw Error(cpPath + ": a checkpoint of an unfinished run is here (" +
                   describeCheckpoint(cpPath) +
@@ -871,7 +878,7 @@ RunInfo runAnalysis(const Scene& scene, const ParticleModel& model, const RunOpt
   auto intact = [&]() -> std::string {
     if (checkpointStep > 0)
       return "; the last checkpoint " + cpPath + " (step " + std::to_string(checkpointStep) +
-             ") is intact: free space and continue with --restart";
+             ") is intact: continue with --restart once the cause is fixed";
     return checkpoints ? "; no checkpoint was written yet" : "";
   };
 
@@ -989,6 +996,15 @@ RunInfo runAnalysis(const Scene& scene, const ParticleModel& model, const RunOpt
   try {
     output.close(info, e);
   } catch (const WriteError& ex) {
+    // Every step is done: keep them in a checkpoint, so that --restart only writes the results.
+    // If that write fails too, the previous checkpoint stays (writeCheckpoint renames in).
+    if (checkpoints) try {
+        loop.step = nsteps;
+        loop.wallSeconds = info.wallSeconds;
+        writeCheckpoint(cpPath, scene, modelHash, state, fext, mext, loop, output);
+        checkpointStep = nsteps;
+      } catch (const Error&) {
+      }
     throw WriteError(ex.what() + intact());
   }
   if (checkpoints) {  // the results are complete: the checkpoint and its frames are not needed

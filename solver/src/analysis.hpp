@@ -122,7 +122,7 @@ class RunOutput {
   std::size_t frames_ = 0;
 };
 
-/// Runs `write`, turning a shiprk::Error into a WriteError "disk full / write failed: ..." with
+/// Runs `write`, turning a shiprk::Error into a WriteError "write failed: ..." with
 /// `after` appended (what is still intact and what to do).
 void guardWrite(const std::function<void()>& write, const std::string& after = {});
 

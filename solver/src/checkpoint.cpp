@@ -213,10 +213,10 @@ void writeCheckpoint(const std::string& path, const Scene& scene, const std::str
   w.commit();
 }
 
-LoopState readCheckpoint(const std::string& path, const Scene& scene, const std::string& modelHash,
-                         long nsteps, double dt, ShellState& s, std::vector<double>& fext,
-                         std::vector<double>& mext, RunOutput& output) {
-  const RecordReader r(path);
+namespace {
+
+/// Refuses a record that is not a checkpoint, or a checkpoint of another scene.
+void checkCheckpointScene(const RecordReader& r, const std::string& path, const Scene& scene) {
   if (r.content() != kContent)
     throw Error(path + ": holds a '" + r.content() + "' record, not a checkpoint of a run");
   const std::string sceneHash = r.text("scene_hash");
@@ -226,6 +226,19 @@ LoopState readCheckpoint(const std::string& path, const Scene& scene, const std:
                 "): --restart continues only the scene it was written for, unchanged. Run that "
                 "scene (the checkpoint keeps its text), or remove " +
                 path + " to start this one from the beginning");
+}
+
+}  // namespace
+
+void checkCheckpointScene(const std::string& path, const Scene& scene) {
+  checkCheckpointScene(RecordReader(path), path, scene);
+}
+
+LoopState readCheckpoint(const std::string& path, const Scene& scene, const std::string& modelHash,
+                         long nsteps, double dt, ShellState& s, std::vector<double>& fext,
+                         std::vector<double>& mext, RunOutput& output) {
+  const RecordReader r(path);
+  checkCheckpointScene(r, path, scene);
   const std::string model = r.text("model_hash");
   if (model != modelHash)
     throw Error(path + ": the checkpoint was written for another particle model (model hash " +
@@ -252,7 +265,8 @@ LoopState readCheckpoint(const std::string& path, const Scene& scene, const std:
     throw Error(path +
                 ": the checkpoint's sizes (particles, memberships, material points, "
                 "gauges) differ from this run's");
-  if (ints[kStep] < 1 || ints[kStep] >= nsteps || ints[kFrames] < 1)
+  // step == nsteps: every step was done and only the results were left to write.
+  if (ints[kStep] < 1 || ints[kStep] > nsteps || ints[kFrames] < 1)
     throw Error(path + ": step " + std::to_string(ints[kStep]) + " and " +
                 std::to_string(ints[kFrames]) + " frames are not a checkpoint of a run of " +
                 std::to_string(nsteps) + " steps");

@@ -34,6 +34,9 @@ void writeCheckpoint(const std::string& path, const Scene& scene, const std::str
                      const std::vector<double>& mext, const LoopState& loop,
                      const RunOutput& output);
 
+/// Refuses, saying why, PATH if it is not a checkpoint or one written for another scene.
+void checkCheckpointScene(const std::string& path, const Scene& scene);
+
 /// Reads PATH into `state` (initialised to the model's sizes), fext, mext and the output's
 /// histories. Refuses, saying why, a checkpoint of another scene or model, or of another step
 /// plan (nsteps, dt: another build may estimate another stable step).

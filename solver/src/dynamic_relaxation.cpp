@@ -76,12 +76,12 @@ void runDynamicRelaxation(ShellModel& shell, ShellState& state, double dt, RunOu
     bool fromRest = true;
     while (res > tol) {
       if (++it > maxIterations)
-        throw Error("quasi-static: load step " + std::to_string(k) + " of " +
-                    std::to_string(loadSteps) + " (load factor " + num(lambda) +
-                    ") did not converge in " + std::to_string(maxIterations) +
-                    " iterations; relative residual " + num(res) + " (tolerance " + num(tol) +
-                    "): raise solver.load_steps or solver.residual_tolerance, or the load may "
-                    "exceed the collapse load");
+        throw RunError("quasi-static: load step " + std::to_string(k) + " of " +
+                       std::to_string(loadSteps) + " (load factor " + num(lambda) +
+                       ") did not converge in " + std::to_string(maxIterations) +
+                       " iterations; relative residual " + num(res) + " (tolerance " + num(tol) +
+                       "): raise solver.load_steps or solver.residual_tolerance, or the load may "
+                       "exceed the collapse load");
       // Central-difference update with the residual accelerations; v at half steps.
       vOld = state.v;
       wOld = state.omega;
@@ -100,9 +100,9 @@ void runDynamicRelaxation(ShellModel& shell, ShellState& state, double dt, RunOu
           ke += 0.5 * (shell.mass.mass[i] * v * v + shell.mass.inertia[i] * w * w);
         }
       if (!std::isfinite(ke))
-        throw Error("quasi-static: the relaxation diverged (NaN/Inf) at load factor " +
-                    num(lambda) + ", iteration " + std::to_string(it) +
-                    "; lower solver.safety_factor");
+        throw RunError("quasi-static: the relaxation diverged (NaN/Inf) at load factor " +
+                       num(lambda) + ", iteration " + std::to_string(it) +
+                       "; lower solver.safety_factor");
       if (ke < kePrev) {
         // Kinetic energy peak passed: the configuration is near a minimum of the potential
         // along the current motion. Stop the motion and restart from rest.

@@ -1,12 +1,17 @@
 // Runs the built `shiprk` binary for the CLI tests and captures what it prints.
 #pragma once
 
+#include <fcntl.h>
+#include <spawn.h>
 #include <sys/wait.h>
 
 #include <array>
 #include <cstdio>
 #include <filesystem>
 #include <string>
+#include <vector>
+
+extern char** environ;
 
 namespace shiprk::testing {
 
@@ -15,9 +20,10 @@ struct Outcome {
   std::string output;  ///< stdout and stderr together
 };
 
-/// `shiprk ARGS`, with the exit status (-1 if it did not exit normally).
-inline Outcome runShiprk(const std::string& args) {
-  const std::string cmd = std::string(SHIPRK_BINARY) + " " + args + " 2>&1";
+/// `shiprk ARGS`, with the exit status (-1 if it did not exit normally). ENV: assignments
+/// for the shell to put before the command ("OMP_NUM_THREADS=2").
+inline Outcome runShiprk(const std::string& args, const std::string& env = "") {
+  const std::string cmd = env + " " + std::string(SHIPRK_BINARY) + " " + args + " 2>&1";
   Outcome o;
   FILE* p = popen(cmd.c_str(), "r");
   if (!p) return o;
@@ -34,6 +40,30 @@ inline std::filesystem::path freshDir(const std::string& name) {
   std::filesystem::remove_all(d);
   std::filesystem::create_directories(d);
   return d;
+}
+
+/// A `shiprk` started in the background, stdout and stderr into LOG; its PID (-1 on failure).
+inline pid_t spawnShiprk(const std::vector<std::string>& args, const std::filesystem::path& log) {
+  std::vector<std::string> argv{SHIPRK_BINARY};
+  argv.insert(argv.end(), args.begin(), args.end());
+  std::vector<char*> cargv;
+  for (auto& a : argv) cargv.push_back(a.data());
+  cargv.push_back(nullptr);
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_adddup2(&fa, 1, 2);
+  pid_t pid = -1;
+  if (posix_spawn(&pid, SHIPRK_BINARY, &fa, nullptr, cargv.data(), environ) != 0) pid = -1;
+  posix_spawn_file_actions_destroy(&fa);
+  return pid;
+}
+
+/// Exit status of a spawned shiprk, or 128 + signal if a signal ended it.
+inline int waitShiprk(pid_t pid) {
+  int st = 0;
+  if (waitpid(pid, &st, 0) != pid) return -1;
+  return WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
 }
 
 }  // namespace shiprk::testing

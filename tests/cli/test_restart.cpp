@@ -328,12 +328,50 @@ TEST_F(Restart, RestartRefusesAChangedScene) {
   text.replace(text.find("magnitude: 2.07e6"), 17, "magnitude: 2.5e6");
   const fs::path changed = base_ / "changed.yaml";
   std::ofstream(changed) << text;
+  const std::string model = readFile(out / "model.h5"), copy = readFile(out / "scene.yaml"),
+                    checkpoint = readFile(out / "checkpoint.h5");
+  ASSERT_FALSE(model.empty());
   const auto r =
       runShiprk("run " + changed.string() + " -o " + out.string() + " -j 1 -q --restart");
   EXPECT_EQ(r.status, 1) << r.output;
   EXPECT_NE(r.output.find("the checkpoint was written for another scene"), std::string::npos)
       << r.output;
-  EXPECT_TRUE(fs::exists(out / "checkpoint.h5"));  // left as it was
+  // Refused before anything was touched: not meshed again, the scene copy not replaced.
+  EXPECT_EQ(readFile(out / "model.h5"), model);
+  EXPECT_EQ(readFile(out / "scene.yaml"), copy);
+  EXPECT_EQ(readFile(out / "checkpoint.h5"), checkpoint);
+  // The unchanged scene still continues it.
+  const auto rest = runShiprk("run " + scene() + " -o " + out.string() + " -j 1 -q --restart");
+  ASSERT_EQ(rest.status, 0) << rest.output;
+  expectSameResults(ref_ / "results.h5", out / "results.h5");
+}
+
+// A write that fails after the last step (here results.h5.tmp cannot be created: a folder is in
+// its place) reports the real cause, not a full disk, and leaves a checkpoint of the last step:
+// --restart then only writes the results, identical to an uninterrupted run.
+TEST_F(Restart, AWriteFailureAtTheEndLeavesACheckpointThatFinishes) {
+  const fs::path out = base_ / "endfail";
+  fs::remove_all(out);
+  fs::create_directories(out / "results.h5.tmp");
+  std::ofstream(out / "results.h5.tmp" / "keep") << "x";
+  const auto r = runShiprk("run " + scene() + " -o " + out.string() + " -j 1 -q");
+  EXPECT_EQ(r.status, 4) << r.output;
+  EXPECT_NE(r.output.find("shiprk: error: write failed: " + (out / "results.h5.tmp").string()),
+            std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find("Is a directory"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("disk full"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("(step 2597) is intact"), std::string::npos) << r.output;
+  ASSERT_TRUE(fs::exists(out / "checkpoint.h5"));
+  fs::remove_all(out / "results.h5.tmp");
+  const auto rest = runShiprk("run " + scene() + " -o " + out.string() + " -j 1 -q --restart");
+  ASSERT_EQ(rest.status, 0) << rest.output;
+  EXPECT_NE(
+      readFile(out / "run.log")
+          .find("continuing from " + (out / "checkpoint.h5").string() + " at step 2597 of 2597"),
+      std::string::npos);
+  expectSameResults(ref_ / "results.h5", out / "results.h5");
+  EXPECT_FALSE(fs::exists(out / "checkpoint.h5"));
 }
 
 // A disk that fills up between the first and the second checkpoint: the run stops with a clear
@@ -359,19 +397,17 @@ TEST_F(Restart, DiskFullMidRunStopsCleanlyAndTheLastCheckpointContinues) {
   const int status = wait(c);
   const std::string said = readFile(c.log);
   EXPECT_EQ(status, 4) << said;  // documented: a write failed
-  EXPECT_NE(said.find("shiprk: error: disk full / write failed: " + out.string()),
-            std::string::npos)
-      << said;
+  EXPECT_NE(said.find("shiprk: error: write failed: " + out.string()), std::string::npos) << said;
   EXPECT_NE(said.find("No space left on device"), std::string::npos) << said;
   EXPECT_NE(said.find("the last checkpoint " + (out / "checkpoint.h5").string() +
-                      " (step 200) is intact: free space and continue with --restart"),
+                      " (step 200) is intact: continue with --restart once the cause is fixed"),
             std::string::npos)
       << said;
   EXPECT_FALSE(fs::exists(out / "results.h5"));
   EXPECT_FALSE(fs::exists(out / "results.h5.tmp"));
   EXPECT_FALSE(fs::exists(out / "checkpoint.h5.tmp"));
   ASSERT_TRUE(fs::exists(out / "checkpoint.h5"));
-  EXPECT_NE(readFile(out / "run.log").find("error: disk full / write failed"), std::string::npos);
+  EXPECT_NE(readFile(out / "run.log").find("error: write failed"), std::string::npos);
 
   const auto rest = runShiprk("run " + scene() + " -o " + out.string() + " -j 1 -q --restart");
   ASSERT_EQ(rest.status, 0) << rest.output;

@@ -235,7 +235,7 @@ TEST(Checkpoint, WriteFailureLeavesTheLastCheckpointIntact) {
     e = ex.what();
   }
   ::unsetenv("SHIPRK_FAIL_WRITE_AFTER_BYTES");
-  EXPECT_NE(e.find("disk full / write failed: "), std::string::npos) << e;
+  EXPECT_NE(e.find("write failed: "), std::string::npos) << e;
   EXPECT_NE(e.find("No space left on device"), std::string::npos) << e;
   EXPECT_NE(
       e.find("the last checkpoint " + (d / "checkpoint.h5").string() + " (step 75) is intact"),

@@ -26,4 +26,11 @@ class Error : public std::runtime_error {
   }
 };
 
+/// The analysis itself failed (it blew up, diverged, or did not converge): the input was read
+/// and the files were written, but the run could not go on. Its message says where and why.
+class RunError : public Error {
+ public:
+  explicit RunError(const std::string& message) : Error(message) {}
+};
+
 }  // namespace shiprk

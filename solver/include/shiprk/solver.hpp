@@ -44,8 +44,14 @@ class WriteError : public Error {
   explicit WriteError(const std::string& message) : Error(message) {}
 };
 
-/// Runs a scene on its particle model and writes results. Throws shiprk::Error with a message
-/// naming the particle / stress point, the time and the likely cause on instability, and
+/// Refuses, as runAnalysis with `restart` would, a restart of `scene` from `checkpointPath`:
+/// a quasi-static scene, no checkpoint there, or a checkpoint of another scene. Reads only, so
+/// that a caller can refuse before it writes anything.
+void checkRestart(const Scene& scene, const std::string& checkpointPath);
+
+/// Runs a scene on its particle model and writes results. Throws shiprk::RunError with a
+/// message naming the particle / stress point, the time and the likely cause on instability,
+/// shiprk::Error for a scene it cannot run, and
 /// WriteError when an output file cannot be written. A run stopped by a signal returns with
 /// RunInfo::signal set and status "stopped: ...", and writes no results file.
 RunInfo runAnalysis(const Scene& scene, const ParticleModel& model, const RunOptions& options);
