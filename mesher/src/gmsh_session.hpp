@@ -18,7 +18,9 @@ namespace shiprk::mesher {
 /// (full-quad recombination rewrites them), giving non-conforming junctions at random.
 class GmshSession {
  public:
-  /// verbose = false silences gmsh's terminal output (General.Terminal = 0).
+  /// verbose = false silences gmsh's terminal output (General.Terminal = 0) and, while the
+  /// session lives, the process's standard output: OpenCASCADE's STEP/IGES readers print
+  /// colour-coded lines straight to std::cout, past every gmsh option, also into a pipe.
   explicit GmshSession(bool verbose = false, const std::string& modelName = "shiprk");
   ~GmshSession();
   GmshSession(const GmshSession&) = delete;
@@ -29,6 +31,7 @@ class GmshSession {
 
  private:
   int ompThreads_ = 1;
+  int savedStdout_ = -1;  ///< descriptor 1 as it was, while it points at /dev/null
 };
 
 /// Runs f(), rethrowing gmsh's std::string exceptions as shiprk::Error("<what>: <gmsh msg>").

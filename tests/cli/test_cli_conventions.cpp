@@ -285,3 +285,31 @@ TEST(CliModel, AModelOfAnotherSceneIsWarnedAbout) {
   EXPECT_EQ(same.status, 0) << same.output;
   EXPECT_EQ(same.output.find("warning"), std::string::npos) << same.output;
 }
+
+// OpenCASCADE's CAD readers print colour-coded lines on standard output ("Total number of
+// loaded entities"): none of it reaches a pipe, with -q or without.
+TEST(CliMesh, CadImportPrintsNothingOfGmshsOwnIntoAPipe) {
+  const fs::path d = freshDir("cadquiet_" + std::to_string(::getpid()));
+  std::ofstream(d / "hull.yaml")
+      << "title: coarse hull\ngeometry:\n  - {type: cad, name: hull, file: " << SHIPRK_SOURCE_DIR
+      << "/ship-models/geometry/dtmb5415/ship_5415.igs, units: mm, scale: 24.83, mirror: y, "
+         "thickness: 0.012, material: low_alloy_steel}\nresolution: {spacing: 2.0}\n"
+         "solver: {end_time: 1e-3}\n";
+  const auto stdoutOf = [&](const std::string& args) {
+    const std::string cmd = std::string(SHIPRK_BINARY) + " " + args + " 2>/dev/null";
+    std::string out;
+    FILE* p = popen(cmd.c_str(), "r");
+    if (!p) return std::string("popen failed");
+    char buf[4096];
+    for (std::size_t n; (n = fread(buf, 1, sizeof buf, p)) > 0;) out.append(buf, n);
+    const int rc = pclose(p);
+    if (!WIFEXITED(rc) || WEXITSTATUS(rc) != 0) out += "[exit status " + std::to_string(rc) + "]";
+    return out;
+  };
+  const std::string scene = (d / "hull.yaml").string();
+  EXPECT_EQ(stdoutOf("mesh -q " + scene + " -o " + (d / "q").string()), "");
+  const std::string loud = stdoutOf("mesh " + scene + " -o " + (d / "loud").string());
+  EXPECT_EQ(loud.find('\x1b'), std::string::npos) << loud;
+  EXPECT_EQ(loud.find("loaded entities"), std::string::npos) << loud;
+  EXPECT_EQ(loud.rfind("mesh: ", 0), 0u) << loud;  // shiprk's own lines are still there
+}
