@@ -6,6 +6,7 @@
 #include <cmath>
 #include <filesystem>
 #include <limits>
+#include <set>
 
 #include "gmsh_session.hpp"
 #include "shiprk/error.hpp"
@@ -399,66 +400,181 @@ Part makeHemisphere(const GeometrySpec& g, const SourceContext&) {
   return part;
 }
 
+namespace {
+
+/// A unit vector from a scene key (any direction), or the fallback when the key is absent.
+Vec3 directionOf(const ParamSet& p, const std::string& key, const Vec3& fallback) {
+  if (!p.vectors.count(key)) return fallback;
+  const Vec3 d = vec3Of(p, key, fallback);
+  if (!(norm(d) > 0.0)) fail(p, key, "must be a non-zero vector");
+  return normalized(d);
+}
+
+/// Positions strictly inside (0, length) of `count` evenly spaced members, or of members every
+/// `spacing` from 0 (keys countKey / spacingKey; at most one of them may be given).
+std::vector<double> memberPositions(const ParamSet& p, const std::string& countKey,
+                                    const std::string& spacingKey, double length) {
+  std::vector<double> at;
+  if (p.has(countKey) && p.has(spacingKey))
+    fail(p, spacingKey, "give " + countKey + " or " + spacingKey + ", not both");
+  if (p.has(countKey)) {
+    const int n = countOf(p, countKey, 0);
+    for (int k = 1; k <= n; ++k) at.push_back(length * k / (n + 1));
+  } else if (p.has(spacingKey)) {
+    const double s = positive(p, spacingKey);
+    if (s >= length)
+      fail(p, spacingKey,
+           "spacing " + std::to_string(s) + " m leaves no member inside the " +
+               std::to_string(length) + " m of the panel; expected less than the panel length");
+    for (int k = 1; k * s < length - 0.25 * s; ++k) at.push_back(k * s);
+  }
+  return at;
+}
+
+}  // namespace
+
 Part makeStiffenedPanel(const GeometrySpec& g, const SourceContext&) {
   const ParamSet& p = g.params;
   auto size = vectorOf(p, "size", 2, true);
   if (!(size[0] > 0 && size[1] > 0)) fail(p, "size", "both lengths must be positive [m]");
   const double lx = size[0], ly = size[1];
   const Vec3 o = vec3Of(p, "origin", {0, 0, 0});
-  const int nLong = countOf(p, "longitudinal", 0), nTrans = countOf(p, "transverse", 0);
+  // Plate frame: normal n, in-plane axes u (x_axis, along size[0]) and v = n × u.
+  const Vec3 n = directionOf(p, "normal", {0, 0, 1});
+  const Vec3 uDefault = std::abs(n[0]) > 0.9 ? Vec3{0, 1, 0} : Vec3{1, 0, 0};
+  Vec3 u = directionOf(p, "x_axis", uDefault);
+  u = sub(u, scale(n, dot(u, n)));
+  if (norm(u) < 1e-9)
+    fail(p, "x_axis", "must not be parallel to the normal; expected a direction in the plate");
+  u = normalized(u);
+  const Vec3 v = cross(n, u);
+
+  // Stiffeners run along stiffener_direction (x: along u, placed across v); frames cross them.
+  const std::string dir = p.string("stiffener_direction", "x");
+  const bool alongU = dir == "x";
+  if (dir != "x" && dir != "y")
+    fail(p, "stiffener_direction", "expected \"x\" or \"y\", got \"" + dir + "\"");
+  const double runLength = alongU ? lx : ly, crossLength = alongU ? ly : lx;
+  const std::vector<double> stiffAt =
+      memberPositions(p, "stiffener_count", "stiffener_spacing", crossLength);
+  const std::vector<double> frameAt = memberPositions(p, "frame_count", "frame_spacing", runLength);
+  const std::string sideKey = p.string("stiffener_side", "above");
+  if (sideKey != "above" && sideKey != "below")
+    fail(p, "stiffener_side", "expected \"above\" or \"below\", got \"" + sideKey + "\"");
+  const Vec3 up = sideKey == "above" ? n : scale(n, -1.0);
   const std::string profile = p.string("profile", "flat");
   if (profile != "flat" && profile != "angle" && profile != "tee")
     fail(p, "profile", "expected \"flat\", \"angle\" or \"tee\", got \"" + profile + "\"");
-  double hw = 0.0, hwT = 0.0, bf = 0.0;
-  if (nLong + nTrans > 0) {
+
+  // Every key given must shape something: refuse those that would be ignored.
+  auto unused = [&](const std::string& key, const std::string& why) {
+    if (p.has(key)) fail(p, key, "has no effect: " + why);
+  };
+  const bool stiff = !stiffAt.empty(), frames = !frameAt.empty();
+  if (!stiff) {
+    for (const char* key : {"stiffener_direction", "flange_width"})
+      unused(key, "the panel has no stiffeners; give stiffener_count or stiffener_spacing");
+    if (!frames)
+      for (const char* key : {"stiffener_side", "profile", "web_height"})
+        unused(key,
+               "the panel has no stiffeners or frames; give stiffener_count or "
+               "stiffener_spacing, frame_count or frame_spacing");
+  }
+  if (!frames)
+    for (const char* key : {"frame_web_height", "frame_flange_width"})
+      unused(key, "the panel has no frames; give frame_count or frame_spacing");
+  if (profile == "flat")
+    for (const char* key : {"flange_width", "frame_flange_width"})
+      if (p.number(key, 0.0) > 0.0)
+        fail(p, key, "a flat bar has no flange; give profile: tee or angle, or leave it out");
+  double hw = 0.0, bf = 0.0, hwFrame = 0.0, bfFrame = 0.0;
+  if (stiff) {
     hw = positive(p, "web_height");
-    hwT = p.number("transverse_web_height", hw);
-    if (!(hwT > 0.0)) fail(p, "transverse_web_height", "must be positive [m]");
     if (profile != "flat") bf = positive(p, "flange_width");
   }
+  if (frames) {
+    if (!p.has("frame_web_height") && !p.has("web_height"))
+      fail(p, "frame_web_height", "missing: frames need a web height [m] (or web_height)");
+    hwFrame =
+        p.has("frame_web_height") ? positive(p, "frame_web_height") : positive(p, "web_height");
+    if (profile != "flat") {
+      if (!p.has("frame_flange_width") && !p.has("flange_width"))
+        fail(p, "frame_flange_width",
+             "missing: " + profile + " frames need a flange width [m] (or flange_width)");
+      bfFrame = p.has("frame_flange_width") ? positive(p, "frame_flange_width")
+                                            : positive(p, "flange_width");
+    }
+  }
+  // Part maps naming a part the panel does not make would be ignored as well.
+  std::set<std::string> made = {"plate"};
+  if (stiff) made.insert("web");
+  if (stiff && profile != "flat") made.insert("flange");
+  if (frames) made.insert("frame_web");
+  if (frames && profile != "flat") made.insert("frame_flange");
+  auto onlyMade = [&](const auto& byPart, const std::string& key) {
+    for (const auto& entry : byPart) {
+      if (made.count(entry.first)) continue;
+      std::string list;
+      for (const auto& m : made) list += (list.empty() ? "" : ", ") + m;
+      throw Error(p.file, p.lineOf(key), key + "." + entry.first,
+                  "has no effect: this panel makes no " + entry.first + " (it makes " + list +
+                      "); remove it or add the members that use it");
+    }
+  };
+  onlyMade(g.thicknessOf, "thickness");
+  onlyMade(g.materialOf, "material");
 
   Part part;
   PartComponent plate = baseComponent(g, g.name + ".plate", "plate", {"plate"});
-  plate.orientation = hintOr(p, constantField({0, 0, 1}));
+  plate.orientation = hintOr(p, constantField(n));
   plate.structured = true;
+  plate.axisU = u;
   part.components.push_back(plate);
-  const Vec3 p0 = o, p1 = add(o, {lx, 0, 0}), p2 = add(o, {lx, ly, 0}), p3 = add(o, {0, ly, 0});
+  const Vec3 p0 = o, p1 = add(o, scale(u, lx)), p2 = add(p1, scale(v, ly)),
+             p3 = add(o, scale(v, ly));
   part.surfaces.push_back({addQuad(p0, p1, p2, p3), 0});
   rectangleSets(part, g.name, 0, p0, p1, p2, p3);
 
-  // One stiffener: web from a to b (on the plate) up to height h, flange on top.
-  int index = 0;
-  auto stiffener = [&](const Vec3& a, const Vec3& b, double h, const Vec3& side) {
-    const Vec3 up{0, 0, h};
-    PartComponent web = baseComponent(g, g.name + ".web_" + std::to_string(index), "web", {"web"});
-    web.orientation = constantField(side);
+  // One member: web from a to b (on the plate) standing `h` off it on the stiffener side, and
+  // for tee and angle profiles a flange of width `w` on top; `across` is the in-plane normal
+  // of the web (its fiber). Components NAME.<web>_K and NAME.<flange>_K, K from 1.
+  auto member = [&](const std::string& webPart, const std::string& flangePart, int k, const Vec3& a,
+                    const Vec3& b, double h, double w, const Vec3& across) {
+    const Vec3 rise = scale(up, h);
+    PartComponent web =
+        baseComponent(g, g.name + "." + webPart + "_" + std::to_string(k), "web", {webPart});
+    web.orientation = constantField(across);
     web.structured = true;
+    web.axisU = normalized(sub(b, a));
     web.narrowWidth = std::min(h, norm(sub(b, a)));
     part.components.push_back(web);
     part.surfaces.push_back(
-        {addQuad(a, b, add(b, up), add(a, up)), static_cast<int>(part.components.size()) - 1});
-    if (profile != "flat") {
-      PartComponent fl =
-          baseComponent(g, g.name + ".flange_" + std::to_string(index), "flange", {"flange"});
-      fl.orientation = constantField({0, 0, 1});
-      fl.structured = true;
-      fl.narrowWidth = bf;
-      part.components.push_back(fl);
-      const Vec3 lo = profile == "tee" ? scale(side, -0.5 * bf) : Vec3{0, 0, 0};
-      const Vec3 hi = profile == "tee" ? scale(side, 0.5 * bf) : scale(side, bf);
-      const Vec3 at = add(a, up), bt = add(b, up);
-      part.surfaces.push_back({addQuad(add(at, lo), add(bt, lo), add(bt, hi), add(at, hi)),
-                               static_cast<int>(part.components.size()) - 1});
-    }
-    ++index;
+        {addQuad(a, b, add(b, rise), add(a, rise)), static_cast<int>(part.components.size()) - 1});
+    if (profile == "flat") return;
+    PartComponent fl = baseComponent(g, g.name + "." + flangePart + "_" + std::to_string(k),
+                                     "flange", {flangePart});
+    fl.orientation = constantField(up);
+    fl.structured = true;
+    fl.axisU = web.axisU;
+    fl.narrowWidth = std::min(w, norm(sub(b, a)));
+    part.components.push_back(fl);
+    const Vec3 lo = profile == "tee" ? scale(across, -0.5 * w) : Vec3{0, 0, 0};
+    const Vec3 hi = profile == "tee" ? scale(across, 0.5 * w) : scale(across, w);
+    const Vec3 at = add(a, rise), bt = add(b, rise);
+    part.surfaces.push_back({addQuad(add(at, lo), add(bt, lo), add(bt, hi), add(at, hi)),
+                             static_cast<int>(part.components.size()) - 1});
   };
-  for (int i = 0; i < nLong; ++i) {
-    const double y = ly * (i + 1) / (nLong + 1);
-    stiffener(add(o, {0, y, 0}), add(o, {lx, y, 0}), hw, {0, 1, 0});
+  const Vec3 run = alongU ? u : v, cross = alongU ? v : u;
+  int k = 0;
+  for (double s : stiffAt) {
+    const Vec3 a = add(o, scale(cross, s));
+    member("web", "flange", ++k, a, add(a, scale(run, runLength)), hw, bf, cross);
   }
-  for (int j = 0; j < nTrans; ++j) {
-    const double x = lx * (j + 1) / (nTrans + 1);
-    stiffener(add(o, {x, 0, 0}), add(o, {x, ly, 0}), hwT, {1, 0, 0});
+  k = 0;
+  for (double s : frameAt) {
+    const Vec3 a = add(o, scale(run, s));
+    member("frame_web", "frame_flange", ++k, a, add(a, scale(cross, crossLength)), hwFrame, bfFrame,
+           run);
   }
   return part;
 }

@@ -221,12 +221,12 @@ TEST(StiffenedPanel, WebSharesExactlyTheJunctionLine) {
   Scene s = sceneWith(0.05);
   auto g = spec("stiffened_panel", "sp");
   g.params.vectors["size"] = {2.0, 1.0};
-  g.params.numbers["longitudinal"] = 1;
+  g.params.numbers["stiffener_count"] = 1;
   g.params.numbers["web_height"] = 0.3;
   s.geometry.push_back(g);
   MeshReport rep;
   ParticleModel m = buildModel(s, &rep);
-  const int plate = m.componentIndex("sp.plate"), web = m.componentIndex("sp.web_0");
+  const int plate = m.componentIndex("sp.plate"), web = m.componentIndex("sp.web_1");
   ASSERT_GE(plate, 0);
   ASSERT_GE(web, 0);
   std::vector<int> shared;
@@ -254,31 +254,33 @@ TEST(StiffenedPanel, TeeProfilesCrossingAndWarningForThinWeb) {
   Scene s = sceneWith(0.05);
   auto g = spec("stiffened_panel", "tp");
   g.params.vectors["size"] = {1.0, 1.0};
-  g.params.numbers["longitudinal"] = 2;
-  g.params.numbers["transverse"] = 1;
+  g.params.numbers["stiffener_count"] = 2;
+  g.params.numbers["frame_count"] = 1;
   g.params.numbers["web_height"] = 0.1;  // 3 particles across at 0.05
-  g.params.numbers["transverse_web_height"] = 0.3;
+  g.params.numbers["frame_web_height"] = 0.3;
   g.params.strings["profile"] = "tee";
   g.params.numbers["flange_width"] = 0.2;
   g.thicknessOf["web"] = 0.008;
+  g.thicknessOf["frame_web"] = 0.009;
   s.geometry.push_back(g);
   MeshReport rep;
   ParticleModel m = buildModel(s, &rep);
   EXPECT_EQ(m.components.size(), 1u + 3u + 3u);
   EXPECT_DOUBLE_EQ(m.components[m.componentIndex("tp.web_2")].thickness, 0.008);
+  EXPECT_DOUBLE_EQ(m.components[m.componentIndex("tp.frame_web_1")].thickness, 0.009);
   EXPECT_DOUBLE_EQ(m.components[m.componentIndex("tp.flange_2")].thickness, 0.01);
   using ::testing::HasSubstr;
   std::string all;
   for (const auto& w : rep.warnings) all += w + "\n";
-  EXPECT_THAT(all, HasSubstr("'tp.web_0' has 3 particles across"));
   EXPECT_THAT(all, HasSubstr("'tp.web_1' has 3 particles across"));
+  EXPECT_THAT(all, HasSubstr("'tp.web_2' has 3 particles across"));
   EXPECT_THAT(all, HasSubstr("at most 0.025 m"));
-  EXPECT_THAT(all, ::testing::Not(HasSubstr("'tp.web_2'")));
+  EXPECT_THAT(all, ::testing::Not(HasSubstr("'tp.frame_web_1'")));
   EXPECT_THAT(all, ::testing::Not(HasSubstr("flange")));
   EXPECT_EQ(rep.connectedPieces, 1);
-  // The transverse web crosses the longitudinal flanges' level? No: it is taller (0.3 m), so
-  // the lower flanges cut through it and share particles with it.
-  const int tw = m.componentIndex("tp.web_2"), f0 = m.componentIndex("tp.flange_0");
+  // The frame is taller (0.3 m) than the stiffeners, so their flanges cut through its web and
+  // share particles with it.
+  const int tw = m.componentIndex("tp.frame_web_1"), f0 = m.componentIndex("tp.flange_1");
   int shared = 0;
   for (std::size_t i = 0; i < m.numParticles(); ++i)
     shared += m.membership(i, tw) >= 0 && m.membership(i, f0) >= 0;
@@ -356,18 +358,18 @@ TEST(Refinement, ComponentRefinementResolvesAThinWeb) {
   Scene s = sceneWith(0.05);
   auto g = spec("stiffened_panel", "sp");
   g.params.vectors["size"] = {1.0, 1.0};
-  g.params.numbers["longitudinal"] = 1;
+  g.params.numbers["stiffener_count"] = 1;
   g.params.numbers["web_height"] = 0.1;
   s.geometry.push_back(g);
   RefinementRegion r;
   r.shape = "component";
-  r.component = "sp.web_0";
+  r.component = "sp.web_1";
   r.spacing = 0.025;
   s.resolution.refine.push_back(r);
   MeshReport rep;
   ParticleModel m = buildModel(s, &rep);
   for (const auto& w : rep.warnings) EXPECT_EQ(w.find("particles across"), std::string::npos) << w;
-  const int web = m.componentIndex("sp.web_0"), plate = m.componentIndex("sp.plate");
+  const int web = m.componentIndex("sp.web_1"), plate = m.componentIndex("sp.plate");
   int shared = 0, webCount = 0;
   for (std::size_t i = 0; i < m.numParticles(); ++i) {
     shared += m.membership(i, web) >= 0 && m.membership(i, plate) >= 0;
@@ -515,7 +517,8 @@ TEST(GeoFile, ThinWebFromAFileIsWarnedAbout) {
 }
 
 TEST(Cad, MergeToleranceSetsTheSeamMergingDistance) {
-  const std::string file = std::string(SHIPRK_SOURCE_DIR) + "/ship-models/geometry/dtmb5415/ship_5415.igs";
+  const std::string file =
+      std::string(SHIPRK_SOURCE_DIR) + "/ship-models/geometry/dtmb5415/ship_5415.igs";
   auto meshWith = [&](double tol, MeshReport& rep) {
     Scene s = sceneWith(2.0);
     auto g = spec("cad", "hull", 0.012);
@@ -555,7 +558,8 @@ TEST(Cad, MergeToleranceSetsTheSeamMergingDistance) {
 }
 
 TEST(Cad, Dtmb5415HullImportsScalesMirrorsAndHeals) {
-  const std::string file = std::string(SHIPRK_SOURCE_DIR) + "/ship-models/geometry/dtmb5415/ship_5415.igs";
+  const std::string file =
+      std::string(SHIPRK_SOURCE_DIR) + "/ship-models/geometry/dtmb5415/ship_5415.igs";
   Scene s = sceneWith(2.0);
   auto g = spec("cad", "hull", 0.012);
   g.params.strings["file"] = file;
@@ -607,7 +611,7 @@ TEST(Preview, VtuHasCellsParticlesAndData) {
   Scene s = sceneWith(0.1);
   auto g = spec("stiffened_panel", "sp");
   g.params.vectors["size"] = {1.0, 1.0};
-  g.params.numbers["longitudinal"] = 1;
+  g.params.numbers["stiffener_count"] = 1;
   g.params.numbers["web_height"] = 0.2;
   s.geometry.push_back(g);
   ParticleModel m = buildModel(s);
