@@ -23,6 +23,10 @@ function(shiprk_test_suite name dir label timeout)
 endfunction()
 
 shiprk_test_suite(test_common common unit 120 shiprk_common yaml-cpp HDF5::HDF5)
+# Estimate.MemoryMatchesThePeakOfARunCheck measures the built `shiprk`.
+if(TARGET test_common)
+  add_dependencies(test_common shiprk)
+endif()
 shiprk_test_suite(test_mesher mesher unit 300 shiprk_mesher gmsh::gmsh ${VTK_LIBRARIES})
 shiprk_test_suite(test_solver solver unit 300 shiprk_solver CGAL::CGAL OpenMP::OpenMP_CXX)
 shiprk_test_suite(test_post post unit 300 shiprk_post ${VTK_LIBRARIES})

@@ -1,16 +1,23 @@
 // Pre-run estimate of memory and output (shiprk/estimate.hpp): the output estimate against
 // files the writer really writes, and the resource check with injected free amounts.
 #include <gtest/gtest.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <functional>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "shiprk/error.hpp"
 #include "shiprk/estimate.hpp"
+#include "shiprk/model.hpp"
 #include "shiprk/results.hpp"
+#include "shiprk/scene.hpp"
 
 namespace fs = std::filesystem;
 
@@ -132,19 +139,54 @@ TEST(Estimate, MemoryItemsFollowTheArrays) {
   const shiprk::ParticleModel m = plate(30);  // 900 particles, 841 cells
   const shiprk::RunEstimate three = shiprk::estimateRun(m, 3, 10);
   const shiprk::RunEstimate five = shiprk::estimateRun(m, 5, 10);
-  EXPECT_EQ(three.materialStateMemory, 841u * 3u * 96u);  // 12 doubles per MaterialState
-  EXPECT_EQ(five.materialStateMemory - three.materialStateMemory, 841u * 2u * 96u);
-  EXPECT_EQ(five.memoryBytes - three.memoryBytes, 841u * 2u * 96u);
-  // 12 neighbours per stress point: index + N + two derivatives; per particle: index + N.
-  EXPECT_EQ(three.shapeFunctionMemory, 841u * 12u * 28u + 842u * 4u + 900u * 12u * 12u + 901u * 4u);
-  EXPECT_EQ(three.memoryBytes, three.modelMemory + three.particleStateMemory +
-                                   three.materialStateMemory + three.shapeFunctionMemory +
-                                   three.historyMemory);
+  // 12 doubles per MaterialState, in the state and in the force operator's linear state.
+  EXPECT_EQ(three.materialStateMemory, 841u * 3u * 96u * 2u);
+  EXPECT_EQ(five.materialStateMemory - three.materialStateMemory, 841u * 2u * 96u * 2u);
+  // 12 neighbours per stress point: index + N + two derivatives and what the neighbour search
+  // leaves resident (48 B); per particle: index + N.
+  EXPECT_EQ(three.shapeFunctionMemory, 841u * 12u * 48u + 842u * 4u + 900u * 12u * 12u + 901u * 4u);
+  // The VCI set-up: 920 B per stress-point slot, only when the correction runs.
+  EXPECT_EQ(three.setupMemory, 841u * 12u * 920u);
+  EXPECT_EQ(shiprk::estimateRun(m, 3, 10, 0, 0, 12.0, 0, false).setupMemory, 0u);
+  // Constraint rows: 3.5 KB each.
+  EXPECT_EQ(shiprk::estimateRun(m, 3, 10, 0, 0, 12.0, 100).constraintMemory, 350000u);
+  // The peak: the process, then the larger of the set-up peak and the run's state.
+  const std::uint64_t setupPeak = three.modelMemory + three.shapeFunctionMemory + three.setupMemory;
+  const std::uint64_t state = three.modelMemory + three.particleStateMemory +
+                              three.materialStateMemory + three.shapeFunctionMemory +
+                              three.forceMemory + three.constraintMemory + three.historyMemory;
+  EXPECT_EQ(three.memoryBytes, three.baselineMemory + std::max(setupPeak, state));
+  EXPECT_GT(three.baselineMemory, 50'000'000u);
   EXPECT_EQ(three.outputBytes - shiprk::estimateRun(m, 3, 0).outputBytes, 10 * three.frameOutput);
   EXPECT_NE(three.describe().find("900 particles, 841 stress points x 3 thickness points"),
             std::string::npos)
       << three.describe();
   EXPECT_THROW(shiprk::estimateRun(m, 0, 1), shiprk::Error);
+}
+
+// On a square grid a stress point's support holds π ĉ² particles' area; a grid stretched 2:1
+// has the larger support spacing of its cells (Δ² = (dx² + dy²)/2 over dx dy).
+TEST(Estimate, MeanNeighboursFollowTheCells) {
+  const double pi = 3.14159265358979323846;
+  shiprk::ParticleModel m = plate(30);
+  EXPECT_NEAR(shiprk::meanNeighbours(m, 2.0), 4.0 * pi, 1e-9);
+  for (double& y : m.y) y *= 2.0;
+  for (double& a : m.area) a *= 2.0;
+  EXPECT_NEAR(shiprk::meanNeighbours(m, 2.0), 4.0 * pi * (1.0 + 4.0) / 2.0 / 2.0, 1e-9);
+}
+
+// Before meshing: the items of a model of a given size grow with it, affinely.
+TEST(Estimate, OfSizeGrowsWithTheParticles) {
+  shiprk::Scene scene;
+  scene.solver.endTime = 0.01;
+  const shiprk::RunEstimate a = shiprk::estimateRunOfSize(1e4, scene);
+  const shiprk::RunEstimate b = shiprk::estimateRunOfSize(2e4, scene);
+  const shiprk::RunEstimate huge = shiprk::estimateRunOfSize(1e9, scene);
+  EXPECT_EQ(a.particles, 10000u);
+  EXPECT_NEAR(static_cast<double>(b.memoryBytes - b.baselineMemory),
+              2.0 * static_cast<double>(a.memoryBytes - a.baselineMemory),
+              0.01 * static_cast<double>(a.memoryBytes));
+  EXPECT_GT(huge.memoryBytes, 1'000'000'000'000u);  // about 1.5 KB per particle at least
 }
 
 TEST(Estimate, FromASceneCountsFramesAndSamplesAsTheSolverWrites) {
@@ -165,9 +207,11 @@ TEST(Estimate, FromASceneCountsFramesAndSamplesAsTheSolverWrites) {
   e = shiprk::estimateRun(m, scene);
   EXPECT_EQ(e.frames, 9u);
   EXPECT_EQ(e.historySamples, 9u);
-  // Shape-function entries follow π ĉ² neighbours: 4π for the default ĉ = 2.
+  // Shape-function entries follow the neighbours of the cells: 4π for the default ĉ = 2 on
+  // the square grid.
   EXPECT_EQ(e.shapeFunctionMemory,
-            shiprk::estimateRun(m, 5, 9, 9, 3, 4.0 * 3.14159265358979323846).shapeFunctionMemory);
+            shiprk::estimateRun(m, 5, 9, 9, 3, shiprk::meanNeighbours(m, 2.0)).shapeFunctionMemory);
+  EXPECT_NEAR(e.neighbours, 4.0 * 3.14159265358979323846, 1e-9);
 }
 
 TEST(Estimate, CheckResourcesRefusesOutputThatDoesNotFitAndWarnsAboutMemory) {
@@ -199,4 +243,65 @@ TEST(Estimate, AvailableResourcesOfThisMachine) {
     EXPECT_GT(a.memory, 0u);
   }
   EXPECT_EQ(shiprk::checkResources(shiprk::estimateRun(plate(5), 3, 1), temp("").string()), "");
+}
+
+namespace {
+
+/// Runs SHIPRK_BINARY with `args` in a child (output to `log`) and returns its exit status and
+/// its own peak resident memory [bytes] (wait4's ru_maxrss, KiB).
+std::pair<int, std::uint64_t> runChild(const std::vector<std::string>& args, const fs::path& log) {
+  std::vector<std::string> all = {SHIPRK_BINARY};
+  all.insert(all.end(), args.begin(), args.end());
+  std::vector<char*> argv;
+  for (auto& a : all) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  std::fflush(stdout);  // or the child inherits and writes again what the test printed so far
+  const pid_t pid = fork();
+  if (pid == 0) {
+    if (std::freopen(log.c_str(), "w", stdout) && std::freopen(log.c_str(), "a", stderr))
+      execv(argv[0], argv.data());
+    _exit(127);
+  }
+  int status = 0;
+  rusage usage{};
+  if (pid < 0 || wait4(pid, &status, 0, &usage) != pid) return {-1, 0};
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1,
+          static_cast<std::uint64_t>(usage.ru_maxrss) * 1024u};
+}
+
+/// The memory estimate against the peak resident memory of `shiprk run --check` (which sets
+/// up everything a run holds, VCI and constraints included, and stops before integrating):
+/// within 25 %. The model is meshed first by a separate `shiprk mesh`, so that the measured
+/// peak is the run's, not gmsh's.
+void expectEstimateMatchesRunCheck(const std::string& scene) {
+  const fs::path path = fs::path(SHIPRK_SOURCE_DIR) / scene;
+  const fs::path out = temp(fs::path(scene).stem().string() + "-check");
+  fs::remove_all(out);
+  const auto mesh =
+      runChild({"mesh", path.string(), "-o", out.string(), "-q"}, out.string() + ".mesh.log");
+  ASSERT_EQ(mesh.first, 0) << scene << ": see " << out << ".mesh.log";
+  const auto check = runChild({"run", "--check", path.string(), "-o", out.string(), "-q"},
+                              out.string() + ".check.log");
+  ASSERT_EQ(check.first, 0) << scene << ": see " << out << ".check.log";
+  const shiprk::RunEstimate e = shiprk::estimateRun(shiprk::readModel((out / "model.h5").string()),
+                                                    shiprk::parseScene(path.string()));
+  const double measured = static_cast<double>(check.second);
+  std::printf("%s: estimate %.1f MB, peak of run --check %.1f MB (%+.1f %%)\n  %s\n", scene.c_str(),
+              1e-6 * static_cast<double>(e.memoryBytes), 1e-6 * measured,
+              100.0 * (static_cast<double>(e.memoryBytes) / measured - 1.0), e.describe().c_str());
+  EXPECT_NEAR(static_cast<double>(e.memoryBytes), measured, 0.25 * measured) << scene;
+}
+
+}  // namespace
+
+// Run times on 2 shared cores: plate 3 s, cabin about 30 s (the VCI set-up of 25 000
+// particles), reduced warship about 30 s (7 s of it meshing).
+TEST(Estimate, MemoryMatchesThePeakOfARunCheckOnThePlate) {
+  expectEstimateMatchesRunCheck("ship-models/plate/plate.yaml");
+}
+TEST(Estimate, MemoryMatchesThePeakOfARunCheckOnTheCabin) {
+  expectEstimateMatchesRunCheck("ship-models/cabin/cabin.yaml");
+}
+TEST(Estimate, MemoryMatchesThePeakOfARunCheckOnTheReducedWarship) {
+  expectEstimateMatchesRunCheck("ship-models/warship/warship-reduced.yaml");
 }

@@ -26,7 +26,16 @@ struct RunEstimate {
   std::uint64_t materialStateMemory = 0;  ///< stress, back stress, ε_p per stress × thickness point
   std::uint64_t shapeFunctionMemory = 0;  ///< CSR tables of the stress points and particles
   std::uint64_t historyMemory = 0;        ///< histories kept until the end of the run
-  std::uint64_t memoryBytes = 0;          ///< sum of the above
+  std::uint64_t forceMemory = 0;          ///< internal-force buffers: per CSR slot, linear state
+  std::uint64_t constraintMemory = 0;  ///< essential constraints (rows, G M⁻¹ Gᵀ and its LDLᵀ)
+  std::uint64_t setupMemory = 0;       ///< transient of the set-up: the VCI system and its solver
+  std::uint64_t baselineMemory = 0;    ///< the process with its libraries loaded, before the run
+  std::size_t constraintRows = 0;
+  double neighbours = 0.0;  ///< mean support size of a stress point used
+  /// Peak resident memory of the process: the baseline plus the larger of the set-up peak
+  /// (model, stress-point table and the VCI transient) and the state the run holds (every
+  /// item above but the transient).
+  std::uint64_t memoryBytes = 0;
 
   // --- output [bytes] -----------------------------------------------------------------------
   std::uint64_t modelOutput = 0;    ///< /model and the root attributes
@@ -42,14 +51,29 @@ struct RunEstimate {
 /// `frames` frames and `historySamples` history samples at `gauges` gauges. `neighbours` is the
 /// mean support size of a stress point (about 12 for the default support factor; the solver
 /// prints the real one).
+/// `constraintRows`: rows of the essential boundary conditions; `integrationCorrection`: the
+/// VCI set-up runs (solver.integration_correction).
 RunEstimate estimateRun(const ParticleModel& model, int thicknessPoints, std::size_t frames,
                         std::size_t historySamples = 0, std::size_t gauges = 0,
-                        double neighbours = 12.0);
+                        double neighbours = 12.0, std::size_t constraintRows = 0,
+                        bool integrationCorrection = true);
 
 /// The same for the run `scene` describes: n_z, frames and history samples as the solver writes
 /// them (dynamic: end_time / output.interval + 1, default 21 frames and 501 samples;
-/// quasi-static: one per load step + 1), its gauges, and π ĉ² neighbours for support factor ĉ.
+/// quasi-static: one per load step + 1), its gauges, the constraint rows its boundary
+/// conditions make on the model, and the neighbours meanNeighbours() expects.
 RunEstimate estimateRun(const ParticleModel& model, const Scene& scene);
+
+/// The same for a model not made yet, of about `particles` particles (one component per
+/// particle, quads, a tenth more neighbours than a square grid; no constraints): for the
+/// mesher's check before it meshes.
+RunEstimate estimateRunOfSize(double particles, const Scene& scene);
+
+/// Mean number of particles in a stress point's support for support factor ĉ: π (ĉ Δ_s)² over
+/// the particle area around the cell, Δ_s the solver's support spacing (√2 × the largest
+/// centroid-to-node distance), so that distorted and triangular cells count their larger
+/// supports (π ĉ² on a square grid).
+double meanNeighbours(const ParticleModel& model, double supportFactor);
 
 /// Free memory and disk [bytes]; 0 means unknown (the check is then skipped).
 struct AvailableResources {
