@@ -34,6 +34,7 @@ struct GlobalOptions {
   int threads = 0;  // 0 = all cores
   bool verbose = false;
   bool quiet = false;
+  std::size_t maxParticles = 0;  // mesh, run: refuse a mesh estimated above this; 0 = memory only
 };
 
 /// OUT/run.log of `shiprk run`: every line the run prints, with -q too, each after a UTC
@@ -99,7 +100,9 @@ void printWarnings(const GlobalOptions& g, const std::vector<std::string>& warni
 shiprk::ParticleModel meshScene(const GlobalOptions& g, const shiprk::Scene& scene) {
   fs::create_directories(g.outDir);
   shiprk::MeshReport report;
-  const auto model = shiprk::buildModel(scene, &report);
+  shiprk::MeshLimits limits;
+  limits.maxParticles = g.maxParticles;
+  const auto model = shiprk::buildModel(scene, &report, limits);
   printWarnings(g, report.warnings);
   if (g.verbose)
     for (const auto& h : report.healed) say(g, "healed: " + h);
@@ -400,6 +403,13 @@ int main(int argc, char** argv) {
   auto* mesh =
       app.add_subcommand("mesh", "mesh a scene's geometry into a particle model (model.h5)");
   mesh->add_option("SCENE", scenePath, "scene file (YAML)")->required();
+  const auto maxParticles = [&](CLI::App* c) {
+    c->add_option("--max-particles", g.maxParticles,
+                  "refuse, before meshing, a mesh estimated above N particles (default: what "
+                  "the memory holds)")
+        ->check(CLI::PositiveNumber);
+  };
+  maxParticles(mesh);
   addCommon(mesh);
 
   bool checkOnly = false, restart = false;
@@ -409,6 +419,7 @@ int main(int argc, char** argv) {
   run->add_flag("--check", checkOnly, "set up and report (stable step, memory), do not integrate");
   run->add_flag("--restart", restart,
                 "continue from OUT/checkpoint.h5 (written periodically and on SIGINT/SIGTERM)");
+  maxParticles(run);
   addCommon(run);
 
   shiprk::PostOptions postOpt;

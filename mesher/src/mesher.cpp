@@ -2,6 +2,7 @@
 #include "shiprk/mesher.hpp"
 
 #include <gmsh.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <array>
@@ -22,6 +23,7 @@
 #include "gmsh_session.hpp"
 #include "mesh_assembly.hpp"
 #include "shiprk/error.hpp"
+#include "shiprk/estimate.hpp"
 #include "vec_math.hpp"
 
 namespace shiprk {
@@ -40,10 +42,9 @@ struct RefineInfo {
   std::vector<int> components;  ///< for shape "component": matching global components
 };
 
+/// The component reference grammar of the scene (NAME, NAME.PART, PREFIX*), as regions use it.
 bool nameMatches(const std::string& pattern, const std::string& name) {
-  return name == pattern ||
-         (name.size() > pattern.size() && name.compare(0, pattern.size(), pattern) == 0 &&
-          name[pattern.size()] == '.');
+  return componentNameMatches(pattern, name);
 }
 
 std::string fmtPoint(const Vec3& p) {
@@ -157,9 +158,203 @@ ThinPiece narrowestPiece(const ParticleModel& m, int c) {
   return best;
 }
 
+/// The parts of every geometry entry, in scene order. .geo files number their own entities,
+/// so they go first, before generators take tags.
+std::vector<Part> makeParts(const Scene& scene, const SourceContext& ctx) {
+  const std::size_t nSources = scene.geometry.size();
+  std::vector<Part> parts(nSources);
+  for (int pass = 0; pass < 2; ++pass)
+    for (std::size_t i = 0; i < nSources; ++i) {
+      const bool isGeo = scene.geometry[i].params.type == "geo";
+      if ((pass == 0) == isGeo) parts[i] = makePart(scene.geometry[i], ctx);
+    }
+  return parts;
+}
+
+SourceContext contextOf(const Scene& scene) {
+  SourceContext ctx;
+  ctx.spacing = scene.resolution.spacing;
+  ctx.sceneDir =
+      scene.path.empty() ? std::string() : std::filesystem::path(scene.path).parent_path().string();
+  return ctx;
+}
+
+/// Bytes gmsh and the model assembly hold per particle while meshing (nodes, elements, the
+/// recombination's work, the assembled arrays): 0.7 KB measured on the cabin (structured
+/// quads); unstructured faces need more, so 1.5 KB is taken.
+constexpr double kMeshBytesPerParticle = 1500.0;
+/// The process with its libraries loaded (as estimate.cpp's baseline).
+constexpr double kMeshBaseline = 80e6;
+
+/// The estimate of MeshEstimate over the parts' surfaces (made, not meshed).
+MeshEstimate estimateParts(const Scene& scene, const std::vector<Part>& parts) {
+  namespace occ = gmsh::model::occ;
+  const Resolution& res = scene.resolution;
+  const double h = res.spacing;
+  const double grading = res.grading > 1.0 ? res.grading : 1.3;
+  MeshEstimate est;
+  std::vector<double> added(res.refine.size(), 0.0);
+  for (const Part& part : parts) {
+    auto surface = [&](int tag, int local, bool isOcc) {
+      const PartComponent& c = part.components[local];
+      double area = 0.0, b[6] = {0, 0, 0, 0, 0, 0};
+      if (isOcc) {
+        occ::getMass(2, tag, area);
+        occ::getBoundingBox(2, tag, b[0], b[1], b[2], b[3], b[4], b[5]);
+      } else {
+        gmsh::model::getBoundingBox(2, tag, b[0], b[1], b[2], b[3], b[4], b[5]);
+        double e[3] = {b[3] - b[0], b[4] - b[1], b[5] - b[2]};
+        std::sort(e, e + 3);
+        area = e[1] * e[2];
+      }
+      area = std::abs(area);
+      // Local spacing: explicit particle counts, then component refinements, then Δ.
+      double local2 = (c.spacingU > 0.0 ? c.spacingU : h) * (c.spacingV > 0.0 ? c.spacingV : h);
+      for (const auto& r : res.refine)
+        if (r.shape == "component" && r.spacing > 0.0 && nameMatches(r.component, c.name))
+          local2 = std::min(local2, r.spacing * r.spacing);
+      const double hl = std::sqrt(local2);
+      double n = area / local2;
+      // Box and sphere regions: their share of the surface (the overlap of the region with
+      // the surface's bounding box, over its two largest extents) at their spacing, and the
+      // band around it where the size grows from s back to the local spacing by the grading,
+      // ∫ P dd / (s + (g − 1) d)² = P (1/s − 1/h) / (g − 1), plus its corners.
+      for (std::size_t k = 0; k < res.refine.size(); ++k) {
+        const RefinementRegion& r = res.refine[k];
+        if (!(r.spacing > 0.0) || r.spacing >= hl || r.shape == "component") continue;
+        double lo[3], hi[3];
+        if (r.shape == "box" && r.box.size() == 6) {
+          for (int d = 0; d < 3; ++d) lo[d] = r.box[d], hi[d] = r.box[d + 3];
+        } else if (r.shape == "sphere") {
+          for (int d = 0; d < 3; ++d)
+            lo[d] = r.centre[d] - r.radius, hi[d] = r.centre[d] + r.radius;
+        } else {
+          continue;
+        }
+        int order[3] = {0, 1, 2};
+        std::sort(order, order + 3,
+                  [&](int a, int q) { return b[a + 3] - b[a] > b[q + 3] - b[q]; });
+        double fraction = 1.0, perimeter = 0.0;
+        bool inside = true;
+        for (int q = 0; q < 3; ++q) {
+          const int d = order[q];
+          const double ext = b[d + 3] - b[d];
+          const double o = std::min(b[d + 3], hi[d]) - std::max(b[d], lo[d]);
+          if (o < -1e-9 * std::max(ext, h)) inside = false;
+          if (q < 2) {
+            fraction *= ext > 0.0 ? std::clamp(o / ext, 0.0, 1.0) : 1.0;
+            perimeter += 2.0 * std::clamp(o, 0.0, ext);
+          }
+        }
+        if (!inside || fraction <= 0.0) continue;
+        if (r.shape == "sphere") fraction *= 3.14159265358979323846 / 4.0;
+        const double s = r.spacing, inArea = fraction * area;
+        const double band =
+            perimeter * (1.0 / s - 1.0 / hl) / (grading - 1.0) +
+            2.0 * 3.14159265358979323846 / ((grading - 1.0) * (grading - 1.0)) * std::log(hl / s);
+        const double more = inArea / (s * s) - inArea / local2 + band;
+        n += more;
+        added[k] += more;
+      }
+      est.area += area;
+      est.particles += n;
+    };
+    for (const auto& [tag, local] : part.surfaces) surface(tag, local, true);
+    for (const auto& [tag, local] : part.builtinSurfaces) surface(tag, local, false);
+  }
+  for (std::size_t k = 0; k < added.size(); ++k)
+    if (added[k] > est.refinementParticles) {
+      est.refinementParticles = added[k];
+      est.refinement = static_cast<int>(k);
+    }
+  est.meshMemory = static_cast<std::uint64_t>(
+      std::min(kMeshBaseline + kMeshBytesPerParticle * est.particles, 1.8e19));
+  est.runMemory = estimateRunOfSize(est.particles, scene).memoryBytes;
+  return est;
+}
+
+std::string bytesText(double b) {
+  const char* unit[] = {"B", "KB", "MB", "GB", "TB", "PB", "EB"};
+  int u = 0;
+  while (b >= 1000.0 && u < 6) b /= 1000.0, ++u;
+  std::ostringstream s;
+  s.precision(3);
+  s << b << " " << unit[u];
+  return s.str();
+}
+
+std::string numText(double v) {
+  std::ostringstream s;
+  s.precision(3);
+  s << v;
+  return s.str();
+}
+
+std::uint64_t physicalMemory() {
+  const long pages = sysconf(_SC_PHYS_PAGES), page = sysconf(_SC_PAGE_SIZE);
+  return pages > 0 && page > 0
+             ? static_cast<std::uint64_t>(pages) * static_cast<std::uint64_t>(page)
+             : 0;
+}
+
+/// Refuses (shiprk::Error) a mesh above the limits, with the estimate and the spacing that
+/// would fit. Memory is linear in the particle count, so the count that fits is read off it.
+void checkLimits(const Scene& scene, const MeshEstimate& e, const MeshLimits& limits) {
+  const std::uint64_t memory = limits.memoryBytes > 0 ? limits.memoryBytes : physicalMemory();
+  double fit = limits.maxParticles > 0 ? static_cast<double>(limits.maxParticles) : 1e300;
+  const RunEstimate ofOne = estimateRunOfSize(1.0, scene),
+                    ofMillion = estimateRunOfSize(1e6, scene);
+  const double runPerParticle =
+      static_cast<double>(ofMillion.memoryBytes - ofOne.memoryBytes) / (1e6 - 1.0);
+  const double runFixed = static_cast<double>(ofOne.memoryBytes) - runPerParticle;
+  if (memory > 0) {
+    fit = std::min(fit, (static_cast<double>(memory) - kMeshBaseline) / kMeshBytesPerParticle);
+    fit = std::min(fit, (static_cast<double>(memory) - runFixed) / runPerParticle);
+  }
+  fit = std::max(fit, 1.0);
+  if (e.particles <= fit) return;
+  std::ostringstream what;
+  what << "the mesh would have about " << numText(e.particles) << " particles (" << numText(e.area)
+       << " m² of surface at spacing " << numText(scene.resolution.spacing)
+       << " m, refinements counted), needing about " << bytesText(double(e.meshMemory))
+       << " of memory to mesh and " << bytesText(double(e.runMemory)) << " to run; ";
+  if (limits.maxParticles > 0 && e.particles > double(limits.maxParticles))
+    what << "that is above --max-particles " << limits.maxParticles;
+  else
+    what << "this machine has " << bytesText(double(memory));
+  what << " (at most about " << numText(fit) << " particles fit)";
+  // The largest refinement region is to blame when it adds most of the particles and the
+  // rest fits; otherwise the global spacing.
+  const double rest = e.particles - e.refinementParticles;
+  if (e.refinement >= 0 && e.refinementParticles > 0.5 * e.particles && rest < 0.9 * fit) {
+    const RefinementRegion& r = scene.resolution.refine[static_cast<std::size_t>(e.refinement)];
+    const double f = std::sqrt(e.refinementParticles / (0.9 * fit - rest));
+    what << ": use a spacing of at least " << numText(r.spacing * f)
+         << " m in this refinement region (now " << numText(r.spacing) << " m)";
+    throw Error(scene.path, 0, "resolution.refine[" + std::to_string(e.refinement) + "].spacing",
+                what.str());
+  }
+  const double f = std::sqrt(e.particles / (0.9 * fit));
+  what << ": use a spacing of at least " << numText(scene.resolution.spacing * f)
+       << " m (refinement spacings scaled alike)";
+  if (limits.maxParticles > 0) what << ", or raise --max-particles";
+  throw Error(scene.path, 0, "resolution.spacing", what.str());
+}
+
 }  // namespace
 
-ParticleModel buildModel(const Scene& scene, MeshReport* report) {
+MeshEstimate estimateMesh(const Scene& scene) {
+  if (!(scene.resolution.spacing > 0.0))
+    throw Error(
+        scene.path, 0, "resolution.spacing",
+        "must be a positive particle spacing [m], got " + std::to_string(scene.resolution.spacing));
+  const char* verboseEnv = std::getenv("SHIPRK_GMSH_VERBOSE");
+  GmshSession session(verboseEnv && *verboseEnv && std::string(verboseEnv) != "0");
+  const std::vector<Part> parts = makeParts(scene, contextOf(scene));
+  return gmshCall("mesher: estimating the mesh", [&] { return estimateParts(scene, parts); });
+}
+
+ParticleModel buildModel(const Scene& scene, MeshReport* report, const MeshLimits& limits) {
   const auto start = std::chrono::steady_clock::now();
   MeshReport localReport;
   MeshReport& rep = report ? *report : localReport;
@@ -177,19 +372,14 @@ ParticleModel buildModel(const Scene& scene, MeshReport* report) {
   GmshSession session(verboseEnv && *verboseEnv && std::string(verboseEnv) != "0");
   namespace occ = gmsh::model::occ;
 
-  SourceContext ctx;
-  ctx.spacing = h;
-  ctx.sceneDir =
-      scene.path.empty() ? std::string() : std::filesystem::path(scene.path).parent_path().string();
-
-  // .geo files number their own entities, so they go first, before generators take tags.
   const std::size_t nSources = scene.geometry.size();
-  std::vector<Part> parts(nSources);
-  for (int pass = 0; pass < 2; ++pass)
-    for (std::size_t i = 0; i < nSources; ++i) {
-      const bool isGeo = scene.geometry[i].params.type == "geo";
-      if ((pass == 0) == isGeo) parts[i] = makePart(scene.geometry[i], ctx);
-    }
+  std::vector<Part> parts = makeParts(scene, contextOf(scene));
+  // Before gmsh meshes anything: a spacing that would need more particles than the machine
+  // can hold is refused now, not after minutes of meshing and an abort.
+  const MeshEstimate estimate =
+      gmshCall("mesher: estimating the mesh", [&] { return estimateParts(scene, parts); });
+  rep.estimatedParticles = estimate.particles;
+  checkLimits(scene, estimate, limits);
 
   // Global component list, in scene order.
   std::vector<PartComponent> comps;
