@@ -10,7 +10,11 @@
 #include <vtkUnstructuredGrid.h>
 #include <vtkXMLUnstructuredGridWriter.h>
 
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
 #include <filesystem>
+#include <string>
 #include <system_error>
 
 #include "shiprk/error.hpp"
@@ -89,25 +93,42 @@ void writePreview(const std::string& vtuPath, const ParticleModel& model) {
   grid->GetPointData()->AddArray(fiber);
   grid->GetPointData()->AddArray(members);
 
-  // Atomic: a reader never sees half a file.
-  const std::filesystem::path target(vtuPath);
-  std::filesystem::path temp = target;
-  temp += ".tmp";
+  // VTK's writer does not report a short write to its file (a full disk gave exit 0 and a
+  // truncated preview), so it writes into memory and the bytes go out here, every call
+  // checked, to a temporary name renamed into place at the end: a reader never sees half a
+  // file, and a failed write leaves none.
   vtkNew<vtkXMLUnstructuredGridWriter> writer;
-  writer->SetFileName(temp.string().c_str());
   writer->SetInputData(grid);
   writer->SetDataModeToAppended();
   writer->SetCompressorTypeToZLib();
-  if (writer->Write() != 1) {
+  writer->WriteToOutputStringOn();
+  if (writer->Write() != 1)
+    throw WriteError(vtuPath + ": could not write the preview (the VTK writer failed)");
+  const std::string bytes = writer->GetOutputString();
+  const std::filesystem::path target(vtuPath);
+  std::filesystem::path temp = target;
+  temp += ".tmp";
+  std::FILE* f = std::fopen(temp.c_str(), "wb");
+  if (!f)
+    throw WriteError(vtuPath + ": could not write the preview: " + std::strerror(errno) +
+                     " (opening " + temp.string() + ")");
+  const bool written = std::fwrite(bytes.data(), 1, bytes.size(), f) == bytes.size();
+  const int writeErrno = errno;
+  const bool flushed = written && std::fflush(f) == 0;
+  const int flushErrno = errno;
+  const bool closed = std::fclose(f) == 0;
+  if (!(written && flushed && closed)) {
+    const int e = !written ? writeErrno : !flushed ? flushErrno : errno;
     std::error_code ec;
     std::filesystem::remove(temp, ec);
-    throw Error(vtuPath, 0, "", "could not write the preview file (VTK writer failed)");
+    throw WriteError(vtuPath + ": could not write the preview (" + std::to_string(bytes.size()) +
+                     " bytes): " + std::strerror(e) + "; nothing was written (disk full?)");
   }
   std::error_code ec;
   std::filesystem::rename(temp, target, ec);
   if (ec) {
     std::filesystem::remove(temp, ec);
-    throw Error(vtuPath, 0, "", "could not move the preview into place: " + ec.message());
+    throw WriteError(vtuPath + ": could not move the preview into place: " + ec.message());
   }
 }
 

@@ -4,6 +4,7 @@
 #include <gmsh.h>
 #include <gtest/gtest.h>
 #include <omp.h>
+#include <sys/resource.h>
 #include <vtkCellData.h>
 #include <vtkNew.h>
 #include <vtkUnstructuredGrid.h>
@@ -11,6 +12,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <csignal>
 #include <filesystem>
 #include <fstream>
 #include <set>
@@ -638,6 +640,45 @@ TEST(Preview, VtuHasCellsParticlesAndData) {
   EXPECT_EQ(ids, (std::set<int>{0, 1}));
   EXPECT_DOUBLE_EQ(thick->GetTuple1(0), 0.01);
   EXPECT_EQ(mat->GetTuple1(0), 0.0);
+}
+
+// A preview that cannot be written (a full disk; here the file size limit, which fails the
+// write the same way) is a WriteError naming the file, and leaves neither the file nor its
+// temporary behind; it used to exit 0 naming a truncated file.
+TEST(Preview, FailedWriteIsAWriteErrorAndLeavesNoFile) {
+  Scene s = sceneWith(0.02);
+  auto g = spec("plate", "p");
+  g.params.vectors["size"] = {1.0, 1.0};
+  s.geometry.push_back(g);
+  const ParticleModel m = buildModel(s);
+  const auto dir = std::filesystem::path(::testing::TempDir()) / "preview_full";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  const std::string path = (dir / "model-preview.vtu").string();
+  rlimit old{};
+  ASSERT_EQ(getrlimit(RLIMIT_FSIZE, &old), 0);
+  const auto oldHandler = std::signal(SIGXFSZ, SIG_IGN);  // EFBIG instead of the signal
+  rlimit small = old;
+  small.rlim_cur = 4096;
+  ASSERT_EQ(setrlimit(RLIMIT_FSIZE, &small), 0);
+  std::string what = "(no error)";
+  bool writeError = false;
+  try {
+    writePreview(path, m);
+  } catch (const WriteError& e) {
+    writeError = true;
+    what = e.what();
+  } catch (const Error& e) {
+    what = e.what();
+  }
+  setrlimit(RLIMIT_FSIZE, &old);
+  std::signal(SIGXFSZ, oldHandler);
+  EXPECT_TRUE(writeError) << what;
+  EXPECT_EQ(what.find(path + ": could not write the preview"), 0u) << what;
+  EXPECT_TRUE(std::filesystem::is_empty(dir)) << "left behind in " << dir;
+  // With room, the same call writes it.
+  writePreview(path, m);
+  EXPECT_GT(std::filesystem::file_size(path), 4096u);
 }
 
 }  // namespace

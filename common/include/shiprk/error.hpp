@@ -26,4 +26,11 @@ class Error : public std::runtime_error {
   }
 };
 
+/// A write failed (full disk, I/O error, quota): the message names the file; nothing half
+/// written is left, and the last checkpoint of a run, if any, is intact. `shiprk` exits 4.
+class WriteError : public Error {
+ public:
+  explicit WriteError(const std::string& message) : Error(message) {}
+};
+
 }  // namespace shiprk
