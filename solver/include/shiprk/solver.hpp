@@ -37,13 +37,6 @@ struct RunOptions {
   long stopAfterStep = 0;
 };
 
-/// A write failed (full disk, I/O error, quota): the message names the file; the last
-/// checkpoint, if any, is intact.
-class WriteError : public Error {
- public:
-  explicit WriteError(const std::string& message) : Error(message) {}
-};
-
 /// Refuses, as runAnalysis with `restart` would, a restart of `scene` from `checkpointPath`:
 /// a quasi-static scene, no checkpoint there, or a checkpoint of another scene. Reads only, so
 /// that a caller can refuse before it writes anything.
