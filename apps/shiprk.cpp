@@ -239,6 +239,10 @@ int cmdPost(const GlobalOptions& g, const std::string& resultsPath, shiprk::Post
   const auto summary = shiprk::fileKind(resultsPath) == "shiprk-checkpoint"
                            ? postCheckpoint(g, resultsPath, opt, asJson)
                            : shiprk::postProcess(resultsPath, opt);
+  for (const auto& w : summary.warnings) {  // on stderr with --json and -q too
+    logLine("WARNING: " + w);
+    std::cerr << "WARNING: " << w << "\n";
+  }
   if (asJson) {
     std::cout << summary.json << std::endl;
     return 0;
@@ -248,7 +252,9 @@ int cmdPost(const GlobalOptions& g, const std::string& resultsPath, shiprk::Post
     say(g, "holes (torn cells):");
     say(g, shiprk::formatDamageTable(summary.holes));
   }
-  for (const auto& f : summary.files) say(g, "wrote " + f);
+  if (g.verbose)
+    for (const auto& f : summary.files) say(g, "wrote " + f);
+  say(g, shiprk::describePost(summary));
   // The contour picture is the one the user wants first: say it last, where the eye lands.
   const std::string contour = "_" + opt.contourField + ".png";
   for (const auto& f : summary.files)
@@ -473,6 +479,20 @@ int main(int argc, char** argv) {
   if (g.threads < 0) {
     std::cerr << "shiprk: error: --threads must be positive\n";
     return 2;
+  }
+  if (*post) {  // CLI11 reads nan and inf as numbers
+    const double th = postOpt.damageThreshold;
+    if (post->count("--threshold") > 0 && !(std::isfinite(th) && th > 0.0)) {
+      std::cerr << "shiprk: error: --threshold " << th
+                << ": expected a finite equivalent plastic strain > 0 (leave it out for the "
+                   "material's failure strain)\n";
+      return 2;
+    }
+    for (double t : postOpt.times)
+      if (!std::isfinite(t)) {
+        std::cerr << "shiprk: error: --times " << t << ": expected finite times in s\n";
+        return 2;
+      }
   }
   try {
     if (*mesh) return cmdMesh(g, scenePath);

@@ -162,10 +162,7 @@ DamageRegion describe(const ParticleModel& model, const std::vector<int>& member
 }  // namespace
 
 void writeDamageCsv(const std::vector<DamageRegion>& regions, const std::string& path) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp);
-    if (!out) throw Error(path + ": cannot open " + tmp + " for writing");
+  writeFileAtomically(path, [&](std::ostream& out) {
     out << std::setprecision(10);
     out << "id,particles,area_m2,extent_major_m,extent_minor_m,centroid_x_m,centroid_y_m,"
            "centroid_z_m,major_x,major_y,major_z,minor_x,minor_y,minor_z,peak_plastic_strain,"
@@ -178,12 +175,7 @@ void writeDamageCsv(const std::vector<DamageRegion>& regions, const std::string&
       for (double v : r.minorAxis) out << ',' << v;
       out << ',' << r.peakPlasticStrain << ',' << joined(r.components, ';') << '\n';
     }
-    out.flush();
-    if (!out) throw Error(path + ": write failed (disk full?)");
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) throw Error(path + ": cannot rename from " + tmp + ": " + ec.message());
+  });
 }
 
 nlohmann::json damageJson(const std::vector<DamageRegion>& regions) {

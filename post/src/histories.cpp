@@ -14,22 +14,6 @@ namespace shiprk::post {
 
 namespace {
 
-void commit(const std::string& tmp, const std::string& path, std::ofstream& out) {
-  out.flush();
-  if (!out) throw Error(path + ": write failed (disk full?)");
-  out.close();
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) throw Error(path + ": cannot rename from " + tmp + ": " + ec.message());
-}
-
-std::ofstream openTmp(const std::string& path) {
-  std::ofstream out(path + ".tmp");
-  if (!out) throw Error(path + ": cannot open " + path + ".tmp for writing");
-  out << std::setprecision(12);
-  return out;
-}
-
 /// Velocity of gauge g: from the history, or by differences of the displacement.
 std::vector<double> gaugeVelocity(const History& h, std::size_t g) {
   if (g < h.gaugeVelocity.size() && !h.gaugeVelocity[g].empty()) return h.gaugeVelocity[g];
@@ -119,34 +103,36 @@ void writeGaugeCsv(const History& h, std::size_t g, const std::string& path) {
   const std::vector<double>& u = h.gaugeDisplacement[g];
   const std::vector<double> v = gaugeVelocity(h, g);
   const std::vector<double> a = timeDerivative3(h.time, v);
-  std::ofstream out = openTmp(path);
-  out << "time_s,ux_m,uy_m,uz_m,u_mag_m,vx_m_s,vy_m_s,vz_m_s,ax_m_s2,ay_m_s2,az_m_s2\n";
-  for (std::size_t s = 0; s < h.time.size(); ++s) {
-    out << h.time[s];
-    for (int c = 0; c < 3; ++c) out << ',' << u[3 * s + c];
-    out << ',' << norm3(u, s);
-    for (int c = 0; c < 3; ++c) out << ',' << v[3 * s + c];
-    for (int c = 0; c < 3; ++c) out << ',' << a[3 * s + c];
-    out << '\n';
-  }
-  commit(path + ".tmp", path, out);
+  writeFileAtomically(path, [&](std::ostream& out) {
+    out << std::setprecision(12);
+    out << "time_s,ux_m,uy_m,uz_m,u_mag_m,vx_m_s,vy_m_s,vz_m_s,ax_m_s2,ay_m_s2,az_m_s2\n";
+    for (std::size_t s = 0; s < h.time.size(); ++s) {
+      out << h.time[s];
+      for (int c = 0; c < 3; ++c) out << ',' << u[3 * s + c];
+      out << ',' << norm3(u, s);
+      for (int c = 0; c < 3; ++c) out << ',' << v[3 * s + c];
+      for (int c = 0; c < 3; ++c) out << ',' << a[3 * s + c];
+      out << '\n';
+    }
+  });
 }
 
 void writeEnergyCsv(const History& h, const std::string& path) {
-  std::ofstream out = openTmp(path);
-  out << "time_s,kinetic_J,internal_J,plastic_J,external_work_J,balance_J,time_step_s,"
-         "hourglass_J,rotational_kinetic_J\n";
-  auto at = [](const std::vector<double>& v, std::size_t s) {
-    return s < v.size() ? v[s] : std::nan("");
-  };
-  for (std::size_t s = 0; s < h.time.size(); ++s) {
-    const double ek = at(h.kineticEnergy, s), ei = at(h.internalEnergy, s),
-                 w = at(h.externalWork, s);
-    out << h.time[s] << ',' << ek << ',' << ei << ',' << at(h.plasticDissipation, s) << ',' << w
-        << ',' << ek + ei - w << ',' << at(h.timeStep, s) << ',' << at(h.hourglassEnergy, s) << ','
-        << at(h.rotationalKineticEnergy, s) << '\n';
-  }
-  commit(path + ".tmp", path, out);
+  writeFileAtomically(path, [&](std::ostream& out) {
+    out << std::setprecision(12);
+    out << "time_s,kinetic_J,internal_J,plastic_J,external_work_J,balance_J,time_step_s,"
+           "hourglass_J,rotational_kinetic_J\n";
+    auto at = [](const std::vector<double>& v, std::size_t s) {
+      return s < v.size() ? v[s] : std::nan("");
+    };
+    for (std::size_t s = 0; s < h.time.size(); ++s) {
+      const double ek = at(h.kineticEnergy, s), ei = at(h.internalEnergy, s),
+                   w = at(h.externalWork, s);
+      out << h.time[s] << ',' << ek << ',' << ei << ',' << at(h.plasticDissipation, s) << ',' << w
+          << ',' << ek + ei - w << ',' << at(h.timeStep, s) << ',' << at(h.hourglassEnergy, s)
+          << ',' << at(h.rotationalKineticEnergy, s) << '\n';
+    }
+  });
 }
 
 nlohmann::json historyJson(const History& h) {

@@ -1,9 +1,8 @@
 // Pictures rendered off-screen with VTK: contours on the deformed shell, XY plots of histories.
 //
 // Debian's VTK 9.1 is built for X only (VTK_USE_X; no EGL or OSMesa render window), so an X
-// server must exist even off-screen; on a machine without one, `xvfb-run -a` provides it.
+// server must exist even off-screen: display.cpp finds or starts one.
 // Units in picture titles are in parentheses: VTK's built-in font draws '[' and '{' as '('.
-#include <dlfcn.h>
 #include <vtkAxis.h>
 #include <vtkCamera.h>
 #include <vtkCellData.h>
@@ -44,10 +43,7 @@ namespace shiprk::post {
 namespace {
 
 void requireDisplay(const std::string& what) {
-  if (!canRender())
-    throw Error(what +
-                ": cannot render, no X display (DISPLAY unset or not reachable); this VTK renders "
-                "through X only: run the command under `xvfb-run -a`");
+  if (!canRender()) throw Error(what + ": cannot render: " + renderDisplay().reason);
 }
 
 void checkSize(int width, int height, const std::string& what) {
@@ -62,12 +58,17 @@ void savePng(vtkRenderWindow* window, const std::string& path) {
   grab->SetInputBufferTypeToRGB();
   grab->ReadFrontBufferOff();  // off-screen: the picture is in the back buffer
   grab->Update();
+  const std::string tmp = path + ".tmp";
   auto png = vtkSmartPointer<vtkPNGWriter>::New();
-  png->SetFileName(path.c_str());
+  png->SetFileName(tmp.c_str());
   png->SetInputConnection(grab->GetOutputPort());
-  png->Write();
-  if (png->GetErrorCode() != 0 || !std::filesystem::exists(path))
-    throw Error(path + ": cannot write the PNG file");
+  writeWithVtk(
+      png,
+      [&] {
+        png->Write();
+        return true;
+      },
+      tmp, path);
 }
 
 /// What to colour by: an array of the shell grid, its association, and the scalar bar title.
@@ -138,28 +139,19 @@ Coloring chooseColoring(vtkUnstructuredGrid* grid, const std::string& field) {
               "the shell output (e.g. plastic_strain_mid, mises_mid, thickness_strain, velocity)");
 }
 
-}  // namespace
-
-bool canRender() {
-  const char* display = std::getenv("DISPLAY");
-  if (display == nullptr || display[0] == '\0') return false;
-  // VTK aborts the whole process on a DISPLAY it cannot connect to ("bad X server connection"),
-  // so try the connection first. libX11 is loaded by VTK's X render window anyway.
-  void* x11 = dlopen("libX11.so.6", RTLD_LAZY | RTLD_LOCAL);
-  if (x11 == nullptr) return true;  // cannot check: let VTK try
-  using OpenDisplay = void* (*)(const char*);
-  using CloseDisplay = int (*)(void*);
-  const auto open = reinterpret_cast<OpenDisplay>(dlsym(x11, "XOpenDisplay"));
-  const auto close = reinterpret_cast<CloseDisplay>(dlsym(x11, "XCloseDisplay"));
-  bool reachable = true;
-  if (open != nullptr && close != nullptr) {
-    void* connection = open(display);
-    reachable = connection != nullptr;
-    if (connection != nullptr) close(connection);
-  }
-  dlclose(x11);
-  return reachable;
+/// The cells of `grid` that are torn (eroded = 1) or not.
+vtkSmartPointer<vtkUnstructuredGrid> erodedOrNot(vtkUnstructuredGrid* grid, bool eroded) {
+  auto keep = vtkSmartPointer<vtkThreshold>::New();
+  keep->SetInputData(grid);
+  keep->SetInputArrayToProcess(0, 0, 0, vtkDataObject::FIELD_ASSOCIATION_CELLS, "eroded");
+  keep->SetThresholdFunction(vtkThreshold::THRESHOLD_BETWEEN);
+  keep->SetLowerThreshold(eroded ? 0.5 : -0.5);
+  keep->SetUpperThreshold(eroded ? 1.5 : 0.5);
+  keep->Update();
+  return keep->GetOutput();
 }
+
+}  // namespace
 
 void renderContour(const ParticleModel& model, const Frame& frame, const std::string& field,
                    int width, int height, const std::vector<double>& camera,
@@ -169,25 +161,28 @@ void renderContour(const ParticleModel& model, const Frame& frame, const std::st
     throw Error(pngPath + ": camera has " + std::to_string(camera.size()) +
                 " values, expected 9: position (3), focal point (3), view up (3) [m]");
   requireDisplay(pngPath);
-  vtkSmartPointer<vtkUnstructuredGrid> grid = shellGrid(model, frame);
+  vtkSmartPointer<vtkUnstructuredGrid> whole = shellGrid(model, frame);
+  const Coloring color = chooseColoring(whole, field);  // adds derived arrays to every cell
   // Torn cells are left out, so that holes show as holes.
-  if (grid->GetCellData()->GetArray("eroded")) {
-    auto keep = vtkSmartPointer<vtkThreshold>::New();
-    keep->SetInputData(grid);
-    keep->SetInputArrayToProcess(0, 0, 0, vtkDataObject::FIELD_ASSOCIATION_CELLS, "eroded");
-    keep->SetThresholdFunction(vtkThreshold::THRESHOLD_BETWEEN);
-    keep->SetLowerThreshold(-0.5);
-    keep->SetUpperThreshold(0.5);
-    keep->Update();
-    grid = keep->GetOutput();
+  vtkSmartPointer<vtkUnstructuredGrid> grid = whole, torn;
+  if (whole->GetCellData()->GetArray("eroded")) {
+    grid = erodedOrNot(whole, false);
+    torn = erodedOrNot(whole, true);
   }
-  const Coloring color = chooseColoring(grid, field);
 
+  // Nothing left to colour (every stress point torn, or no finite value): VTK's range of no
+  // values is its sentinel (1e299, −1e299), which must not become the colour scale.
   vtkDataArray* values = color.cell ? grid->GetCellData()->GetArray(color.array.c_str())
                                     : grid->GetPointData()->GetArray(color.array.c_str());
-  double range[2];
-  values->GetRange(range);
-  if (!(range[1] > range[0])) range[1] = range[0] + std::max(1e-12, 1e-6 * std::abs(range[0]));
+  double range[2] = {0.0, 1.0};
+  bool colourable =
+      grid->GetNumberOfCells() > 0 && values != nullptr && values->GetNumberOfTuples() > 0;
+  if (colourable) {
+    values->GetRange(range);
+    colourable = std::isfinite(range[0]) && std::isfinite(range[1]) && range[0] <= range[1];
+  }
+  if (colourable && !(range[1] > range[0]))
+    range[1] = range[0] + std::max(1e-12, 1e-6 * std::abs(range[0]));
 
   auto lut = vtkSmartPointer<vtkLookupTable>::New();
   lut->SetHueRange(0.667, 0.0);  // blue (low) to red (high), the convention of FE post tools
@@ -195,6 +190,13 @@ void renderContour(const ParticleModel& model, const Frame& frame, const std::st
   lut->SetTableRange(range);
   lut->Build();
 
+  const bool edges = model.numCells() <= 5000;  // cell edges help on coarse models, smear on fine
+  auto withEdges = [&](vtkActor* a) {
+    if (!edges) return;
+    a->GetProperty()->EdgeVisibilityOn();
+    a->GetProperty()->SetEdgeColor(0.25, 0.25, 0.25);
+    a->GetProperty()->SetLineWidth(0.5);
+  };
   auto mapper = vtkSmartPointer<vtkDataSetMapper>::New();
   mapper->SetInputData(grid);
   mapper->ScalarVisibilityOn();
@@ -207,13 +209,21 @@ void renderContour(const ParticleModel& model, const Frame& frame, const std::st
   mapper->SetLookupTable(lut);
   mapper->SetScalarRange(range);
   mapper->UseLookupTableScalarRangeOn();
-
   auto actor = vtkSmartPointer<vtkActor>::New();
   actor->SetMapper(mapper);
-  if (model.numCells() <= 5000) {  // cell edges help on coarse models, smear on fine ones
-    actor->GetProperty()->EdgeVisibilityOn();
-    actor->GetProperty()->SetEdgeColor(0.25, 0.25, 0.25);
-    actor->GetProperty()->SetLineWidth(0.5);
+  withEdges(actor);
+
+  // With nothing to colour, the torn cells are drawn grey so that the picture still shows
+  // where the structure was.
+  vtkSmartPointer<vtkActor> tornActor;
+  if (!colourable && torn && torn->GetNumberOfCells() > 0) {
+    auto tornMapper = vtkSmartPointer<vtkDataSetMapper>::New();
+    tornMapper->SetInputData(torn);
+    tornMapper->ScalarVisibilityOff();
+    tornActor = vtkSmartPointer<vtkActor>::New();
+    tornActor->SetMapper(tornMapper);
+    tornActor->GetProperty()->SetColor(0.62, 0.62, 0.62);
+    withEdges(tornActor);
   }
 
   // Labels below the bar and the title as a text above it: vtkScalarBarActor's own title
@@ -238,13 +248,21 @@ void renderContour(const ParticleModel& model, const Frame& frame, const std::st
   labels->BoldOff();
   labels->SetFontSize(fontSize);
   auto barTitle = vtkSmartPointer<vtkTextActor>::New();
-  barTitle->SetInput(color.title.c_str());
+  std::string titleText = color.title;
+  if (!colourable) {
+    const vtkIdType nTorn = torn ? torn->GetNumberOfCells() : 0;
+    titleText = nTorn > 0 && nTorn == whole->GetNumberOfCells()
+                    ? "all " + std::to_string(nTorn) + " stress points torn (grey): no " +
+                          color.title + " left to show"
+                    : "no values of " + color.title + " to show";
+  }
+  barTitle->SetInput(titleText.c_str());
   barTitle->GetTextProperty()->SetColor(0.0, 0.0, 0.0);
   barTitle->GetTextProperty()->SetFontSize(fontSize);
   barTitle->GetTextProperty()->SetJustificationToCentered();
   barTitle->GetTextProperty()->SetVerticalJustificationToBottom();
   barTitle->GetPositionCoordinate()->SetCoordinateSystemToNormalizedViewport();
-  barTitle->SetPosition(0.5, 0.17);
+  barTitle->SetPosition(0.5, colourable ? 0.17 : 0.08);
 
   auto label = vtkSmartPointer<vtkTextActor>::New();
   std::ostringstream text;
@@ -256,14 +274,17 @@ void renderContour(const ParticleModel& model, const Frame& frame, const std::st
 
   auto renderer = vtkSmartPointer<vtkRenderer>::New();
   renderer->SetBackground(1.0, 1.0, 1.0);
-  renderer->AddActor(actor);
-  renderer->AddActor2D(bar);
+  if (colourable) {
+    renderer->AddActor(actor);
+    renderer->AddActor2D(bar);
+  }
+  if (tornActor) renderer->AddActor(tornActor);
   renderer->AddActor2D(barTitle);
   renderer->AddActor2D(label);
   vtkCamera* cam = renderer->GetActiveCamera();
   if (camera.empty()) {
     double b[6];
-    grid->GetBounds(b);
+    whole->GetBounds(b);  // the whole structure, torn cells too: the view does not jump
     const double c[3] = {0.5 * (b[0] + b[1]), 0.5 * (b[2] + b[3]), 0.5 * (b[4] + b[5])};
     // Isometric from (+x, −y, +z): for a ship (x forward, z up) from starboard, aft, above.
     cam->SetFocalPoint(c);
@@ -280,6 +301,7 @@ void renderContour(const ParticleModel& model, const Frame& frame, const std::st
   }
 
   auto window = vtkSmartPointer<vtkRenderWindow>::New();
+  useDisplay(window);
   window->SetOffScreenRendering(1);
   window->SetSize(width, height);
   window->AddRenderer(renderer);
@@ -293,6 +315,7 @@ void plotCurves(const std::vector<Curve>& curves, const std::string& title,
   checkSize(width, height, pngPath);
   requireDisplay(pngPath);
   auto view = vtkSmartPointer<vtkContextView>::New();
+  useDisplay(view->GetRenderWindow());
   view->GetRenderWindow()->SetOffScreenRendering(1);
   view->GetRenderWindow()->SetSize(width, height);
   view->GetRenderer()->SetBackground(1.0, 1.0, 1.0);

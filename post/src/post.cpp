@@ -1,11 +1,13 @@
 // postProcess: the whole post stage on one source of frames, in the order the user reads it:
 // ParaView series, damage table, time-history tables, pictures, summary.
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <set>
+#include <sstream>
 
 #include "post_internal.hpp"
 #include "shiprk/error.hpp"
@@ -50,22 +52,13 @@ std::string frameName(const char* kind, std::size_t i) {
 }
 
 void writeText(const std::string& path, const std::string& text) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp);
-    if (!out) throw Error(path + ": cannot open " + tmp + " for writing");
-    out << text;
-    out.flush();
-    if (!out) throw Error(path + ": write failed (disk full?)");
-  }
-  std::error_code ec;
-  fs::rename(tmp, path, ec);
-  if (ec) throw Error(path + ": cannot rename from " + tmp + ": " + ec.message());
+  writeFileAtomically(path, [&](std::ostream& out) { out << text; });
 }
 
 }  // namespace
 
 PostSummary run(const Source& src, const PostOptions& opt) {
+  const auto start = std::chrono::steady_clock::now();
   const ParticleModel& model = *src.model;
   const History& history = *src.history;
   checkHistory(history);
@@ -76,20 +69,21 @@ PostSummary run(const Source& src, const PostOptions& opt) {
   const fs::path out = opt.outDir.empty() ? fs::path(".") : fs::path(opt.outDir);
   std::error_code ec;
   fs::create_directories(out, ec);
-  if (ec) throw Error(out.string() + ": cannot create the output folder: " + ec.message());
+  if (ec) throw WriteError(out.string() + ": cannot create the output folder: " + ec.message());
   const std::string stem = fileSafe(opt.stem.empty() ? "results" : opt.stem);
   auto outPath = [&](const std::string& name) { return (out / (stem + name)).string(); };
 
   PostSummary summary;
   nlohmann::json warnings = nlohmann::json::array();
   const std::vector<std::size_t> selected = selectFrames(src.times, opt.times);
+  summary.framesWritten = selected.size();
 
   // --- ParaView series: one .vtu per frame and part, the .pvd index last ---------------------
   Frame last;
   if (opt.writeVtk) {
     const std::string vtkDirName = stem + "_vtk";
     fs::create_directories(out / vtkDirName, ec);
-    if (ec) throw Error((out / vtkDirName).string() + ": cannot create: " + ec.message());
+    if (ec) throw WriteError((out / vtkDirName).string() + ": cannot create: " + ec.message());
     std::vector<PvdEntry> entries;
     for (std::size_t i : selected) {
       Frame f = src.frame(i);
@@ -165,10 +159,7 @@ PostSummary run(const Source& src, const PostOptions& opt) {
 
   // --- pictures ----------------------------------------------------------------------------------
   if (opt.writePictures && !canRender()) {
-    warnings.push_back(
-        "pictures skipped: no X display (DISPLAY unset or not reachable); this VTK renders "
-        "through X only, "
-        "run under `xvfb-run -a`");
+    warnings.push_back("pictures skipped: " + renderDisplay().reason);
   } else if (opt.writePictures) {
     const std::string contour = outPath("_" + fileSafe(opt.contourField) + ".png");
     bool contourDrawn = true;
@@ -247,14 +238,34 @@ PostSummary run(const Source& src, const PostOptions& opt) {
                 {"version", src.info->version}};
   }
   j["warnings"] = warnings;
+  for (const auto& w : warnings) summary.warnings.push_back(w.get<std::string>());
   summary.files.push_back(outPath("_post.json"));
   j["files"] = summary.files;
   summary.json = j.dump(2);
   writeText(outPath("_post.json"), summary.json + "\n");
+  summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return summary;
 }
 
 }  // namespace post
+
+std::string describePost(const PostSummary& s) {
+  auto count = [&](const std::string& suffix) {
+    return std::count_if(s.files.begin(), s.files.end(),
+                         [&](const std::string& f) { return f.ends_with(suffix); });
+  };
+  std::ostringstream line;
+  line << "post: " << s.framesWritten << (s.framesWritten == 1 ? " frame" : " frames");
+  for (const auto& f : s.files)
+    if (f.ends_with(".pvd")) line << " → " << f << " (" << count(".vtu") << " .vtu)";
+  if (count("_damage.csv") > 0) line << ", damage table";
+  if (count("_holes.csv") > 0) line << ", hole table";
+  const auto pictures = count(".png");
+  line << ", " << pictures << (pictures == 1 ? " picture" : " pictures");
+  line.precision(1);
+  line << " in " << std::fixed << s.seconds << " s";
+  return line.str();
+}
 
 PostSummary postProcess(const ParticleModel& model, const std::vector<Frame>& frames,
                         const History& history, const PostOptions& options) {

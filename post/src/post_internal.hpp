@@ -2,17 +2,32 @@
 // data in memory (model, one frame, histories) so that it can be tested without a results file.
 #pragma once
 
+#include <vtkAlgorithm.h>
+#include <vtkRenderWindow.h>
 #include <vtkSmartPointer.h>
 #include <vtkUnstructuredGrid.h>
 
 #include <functional>
 #include <nlohmann/json.hpp>
+#include <ostream>
 #include <string>
 #include <vector>
 
 #include "shiprk/post.hpp"
 
 namespace shiprk::post {
+
+// --- files (files.cpp) -----------------------------------------------------------------------
+
+/// Writes PATH through PATH.tmp and a rename, `body` writing the text. On a failed open, write
+/// or rename the temporary is removed and shiprk::WriteError thrown, naming PATH.
+void writeFileAtomically(const std::string& path, const std::function<void(std::ostream&)>& body);
+/// Renames a finished temporary onto PATH; removes it and throws WriteError on failure.
+void commitTemporary(const std::string& tmp, const std::string& path);
+/// Runs `write` (a VTK writer whose file name is `tmp`), then renames tmp onto PATH. VTK's error
+/// printing is held back; a failure removes tmp and throws WriteError naming PATH.
+void writeWithVtk(vtkAlgorithm* writer, const std::function<bool()>& write, const std::string& tmp,
+                  const std::string& path);
 
 // --- VTK series (vtk_output.cpp) ------------------------------------------------------------
 
@@ -87,11 +102,28 @@ nlohmann::json historyJson(const History& history);
 /// Throws shiprk::Error when the history's arrays disagree in length.
 void checkHistory(const History& history);
 
-// --- pictures (pictures.cpp) ----------------------------------------------------------------
+// --- display (display.cpp) ------------------------------------------------------------------
 
-/// True where VTK can open a render window: this Debian VTK renders through X only (no EGL,
-/// no OSMesa), so a display (e.g. `xvfb-run -a`) is needed; DISPLAY must be set and reachable.
+/// The X display of this process's pictures: this Debian VTK renders through X only (no EGL,
+/// no OSMesa). Set up on first use: DISPLAY where it is reachable and has GLX (its connection
+/// kept open until exit), else a private Xvfb started for the process (stopped at exit), else
+/// not usable, with the reason.
+struct DisplayState {
+  bool usable = false;
+  bool privateServer = false;  ///< the Xvfb started for this process
+  std::string name;            ///< e.g. ":99"
+  std::string reason;          ///< why not usable
+};
+const DisplayState& renderDisplay();
+/// renderDisplay().usable.
 bool canRender();
+/// Makes the window use the display's open connection instead of opening its own.
+void useDisplay(vtkRenderWindow* window);
+/// Why X display `name` cannot be rendered on (unreachable, no GLX); empty if it can. Tries
+/// a connection of its own and closes it.
+std::string displayProblem(const std::string& name);
+
+// --- pictures (pictures.cpp) ----------------------------------------------------------------
 
 /// Contour of `field` ("plastic_strain", "mises", "displacement", or a cell/point array name
 /// of shellGrid) on the deformed shell, scalar bar titled with name and unit, written as PNG.

@@ -302,33 +302,32 @@ double parseTolerancePct(const std::string& text) {
 }
 
 void writeStudyCsv(const StudyReport& report, const std::string& key, const std::string& path) {
-  std::ofstream out(path);
-  if (!out) throw Error(path + ": cannot write the study table");
-  out << post::fileSafe(key) << keyUnit(key) << ",particles,stress_points,steps,wall_s,mesh_s";
-  for (const auto& o : report.outputs) {
-    const std::string stem = columnStem(o);
-    out << "," << stem << outputUnit(o);
-    if (o.kind == "peak") out << "," << stem << "_time_s";
-    out << "," << stem << "_error_pct";
-  }
-  out << ",max_error_pct,pareto,recommended\n";
-  out << std::setprecision(10);
-  for (std::size_t i = 0; i < report.points.size(); ++i) {
-    const auto& p = report.points[i];
-    out << p.value << "," << p.particles << "," << p.stressPoints << "," << p.steps << ","
-        << p.wallSeconds << "," << p.meshSeconds;
-    for (std::size_t k = 0; k < report.outputs.size(); ++k) {
-      out << "," << p.measured[k];
-      if (report.outputs[k].kind == "peak") out << "," << p.peakTime[k];
-      out << ",";
-      if (std::isfinite(p.errorPct[k])) out << p.errorPct[k];
+  post::writeFileAtomically(path, [&](std::ostream& out) {
+    out << post::fileSafe(key) << keyUnit(key) << ",particles,stress_points,steps,wall_s,mesh_s";
+    for (const auto& o : report.outputs) {
+      const std::string stem = columnStem(o);
+      out << "," << stem << outputUnit(o);
+      if (o.kind == "peak") out << "," << stem << "_time_s";
+      out << "," << stem << "_error_pct";
     }
-    out << ",";
-    if (std::isfinite(p.maxErrorPct)) out << p.maxErrorPct;
-    out << "," << int(p.pareto) << "," << int(report.recommended && *report.recommended == i)
-        << "\n";
-  }
-  if (!out) throw Error(path + ": cannot write the study table");
+    out << ",max_error_pct,pareto,recommended\n";
+    out << std::setprecision(10);
+    for (std::size_t i = 0; i < report.points.size(); ++i) {
+      const auto& p = report.points[i];
+      out << p.value << "," << p.particles << "," << p.stressPoints << "," << p.steps << ","
+          << p.wallSeconds << "," << p.meshSeconds;
+      for (std::size_t k = 0; k < report.outputs.size(); ++k) {
+        out << "," << p.measured[k];
+        if (report.outputs[k].kind == "peak") out << "," << p.peakTime[k];
+        out << ",";
+        if (std::isfinite(p.errorPct[k])) out << p.errorPct[k];
+      }
+      out << ",";
+      if (std::isfinite(p.maxErrorPct)) out << p.maxErrorPct;
+      out << "," << int(p.pareto) << "," << int(report.recommended && *report.recommended == i)
+          << "\n";
+    }
+  });
 }
 
 StudyReport runStudy(const StudyOptions& opt, const StudyRunner& runner) {
@@ -569,8 +568,7 @@ StudyReport runStudy(const StudyOptions& opt, const StudyRunner& runner) {
   report.csvPath = (fs::path(opt.outDir) / "study.csv").string();
   writeStudyCsv(report, opt.key, report.csvPath);
   if (opt.picture) {
-    // Not canRender() first: each X connection closed makes Xvfb reset, and a second
-    // connection right after may be refused; plotCurves checks the display itself.
+    // plotCurves finds or starts the display itself (display.cpp) and says why it cannot.
     const std::string png = (fs::path(opt.outDir) / "study.png").string();
     try {
       drawPicture(report, opt.key, opt.width, opt.height, png);

@@ -247,21 +247,12 @@ void writeVtu(const vtkSmartPointer<vtkUnstructuredGrid>& grid, const std::strin
   writer->SetDataModeToAppended();
   writer->EncodeAppendedDataOff();
   writer->SetCompressorTypeToZLib();
-  if (writer->Write() != 1) {
-    std::error_code ec;
-    std::filesystem::remove(tmp, ec);
-    throw Error(path + ": cannot write the VTK file (disk full or folder not writable?)");
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) throw Error(path + ": cannot rename from " + tmp + ": " + ec.message());
+  writeWithVtk(
+      writer, [&] { return writer->Write() == 1; }, tmp, path);
 }
 
 void writePvd(const std::string& path, const std::vector<PvdEntry>& entries) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp);
-    if (!out) throw Error(path + ": cannot open " + tmp + " for writing");
+  writeFileAtomically(path, [&](std::ostream& out) {
     out << std::setprecision(17);
     out << "<?xml version=\"1.0\"?>\n"
         << "<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"LittleEndian\">\n"
@@ -270,12 +261,7 @@ void writePvd(const std::string& path, const std::vector<PvdEntry>& entries) {
       out << "    <DataSet timestep=\"" << e.time << "\" group=\"\" part=\"" << e.part
           << "\" name=\"" << e.name << "\" file=\"" << e.file << "\"/>\n";
     out << "  </Collection>\n</VTKFile>\n";
-    out.flush();
-    if (!out) throw Error(path + ": write failed (disk full?)");
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) throw Error(path + ": cannot rename from " + tmp + ": " + ec.message());
+  });
 }
 
 }  // namespace shiprk::post

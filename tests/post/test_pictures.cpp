@@ -1,5 +1,5 @@
-// Off-screen pictures. This VTK renders through X only: run as `xvfb-run -a test_post`.
-// Without a display these tests skip (and say why); postProcess then reports a warning.
+// Off-screen pictures. This VTK renders through X only: without a display the post stage starts
+// a private Xvfb (display.cpp); where none is installed these tests skip and say why.
 #include <gtest/gtest.h>
 #include <vtkImageData.h>
 #include <vtkPNGReader.h>
@@ -7,6 +7,7 @@
 #include <vtkSmartPointer.h>
 #include <vtkUnsignedCharArray.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -22,6 +23,7 @@ struct Picture {
   int width = 0, height = 0;
   double variance = 0.0;  ///< of the grey level (0…255)²
   int reddish = 0, bluish = 0;
+  int grey = 0;  ///< mid-grey pixels (neither white background nor black text)
 };
 
 Picture readPng(const std::string& path) {
@@ -47,6 +49,7 @@ Picture readPng(const std::string& path) {
     sum2 += grey * grey;
     p.reddish += r0 > 150 && g < 90 && b < 90;
     p.bluish += b > 150 && r0 < 90 && g < 150;
+    p.grey += std::abs(r0 - g) < 8 && std::abs(g - b) < 8 && r0 > 80 && r0 < 220;
   }
   p.variance = sum2 / n - (sum / n) * (sum / n);
   return p;
@@ -59,7 +62,7 @@ constexpr double kMinVariance = 50.0;
 class Pictures : public ::testing::Test {
  protected:
   void SetUp() override {
-    if (!post::canRender()) GTEST_SKIP() << "no X display: run under `xvfb-run -a`";
+    if (!post::canRender()) GTEST_SKIP() << post::renderDisplay().reason;
     model = test::makePlate(21, 11, 2.0, 1.0, 0.01);
     frame = test::makeFrame(model, 0.05, 0.1);
     dir = test::freshDir("png");
@@ -122,26 +125,40 @@ TEST_F(Pictures, HistoryPlotWithReferenceCurve) {
   EXPECT_THROW(post::plotCurves({}, "empty", "t", "v", 500, 350, dir + "/empty.png"), Error);
 }
 
-TEST(PicturesDisplay, UnreachableDisplayIsReportedNotAborted) {
-  // VTK would abort the process on this DISPLAY; canRender() must see that first.
-  const char* old = std::getenv("DISPLAY");
-  const std::string saved = old ? old : "";
-  setenv("DISPLAY", ":731", 1);  // no X server listens there
-  const bool can = post::canRender();
-  const ParticleModel m = test::makePlate(4, 3, 1.0, 1.0, 0.01);
-  const Frame f = test::makeFrame(m, 0.0, 0.01);
-  bool threw = false;
-  try {
-    post::renderContour(m, f, "mises", 100, 100, {}, test::freshDir("x") + "/x.png");
-  } catch (const Error& e) {
-    threw = std::string(e.what()).find("xvfb-run") != std::string::npos;
+// Every stress point torn: nothing is left to colour. The picture shows the torn plate in grey
+// and says so, with no colour scale (VTK's range of no values is ±1e299, which the scale used
+// to show).
+TEST_F(Pictures, FullyTornPlateIsGreyWithoutAColourScale) {
+  ParticleModel torn = test::makePlate(21, 11, 2.0, 1.0, 0.01, test::steel(0.2));
+  Frame f = test::makeFrame(torn, 0.05, 0.1);
+  f.plasticStrainMid.assign(torn.numCells(), 0.3);
+  f.misesMax.assign(torn.numCells(), 0.0);
+  const std::vector<char> eroded = post::erodedCells(torn, f);
+  ASSERT_EQ(std::count(eroded.begin(), eroded.end(), 1), static_cast<long>(torn.numCells()));
+  for (const char* field : {"plastic_strain", "mises", "displacement"}) {
+    const std::string png = dir + "/torn_" + field + ".png";
+    post::renderContour(torn, f, field, 640, 400, {}, png);
+    const Picture p = readPng(png);
+    EXPECT_GT(p.grey, 640 * 400 / 20) << field;  // the plate, drawn grey
+    EXPECT_EQ(p.reddish, 0) << field;            // no colour scale
+    EXPECT_EQ(p.bluish, 0) << field;
   }
-  if (old)
-    setenv("DISPLAY", saved.c_str(), 1);
-  else
-    unsetenv("DISPLAY");
-  EXPECT_FALSE(can);
-  EXPECT_TRUE(threw);
+  // Partly torn: the rest is coloured as usual, the torn cells are holes.
+  f.plasticStrainMid.assign(torn.numCells(), 0.05);
+  f.misesMax.assign(torn.numCells(), 2e8);
+  for (std::size_t c = 0; c < torn.numCells() / 2; ++c)
+    f.plasticStrainMid[c] = 0.3, f.misesMax[c] = 0;
+  const std::string half = dir + "/half_torn.png";
+  post::renderContour(torn, f, "mises", 640, 400, {}, half);
+  const Picture h = readPng(half);
+  EXPECT_GT(h.reddish + h.bluish, 100);
+}
+
+// VTK aborts the process on a DISPLAY it cannot connect to: the probe says why first.
+TEST(PicturesDisplay, UnreachableDisplayIsNamed) {
+  const std::string problem = post::displayProblem(":731");  // no X server listens there
+  EXPECT_NE(problem.find(":731"), std::string::npos) << problem;
+  EXPECT_NE(problem.find("not reachable"), std::string::npos) << problem;
 }
 
 }  // namespace

@@ -26,4 +26,11 @@ class Error : public std::runtime_error {
   }
 };
 
+/// A write failed (full disk, I/O error, quota, a folder that cannot be written): the message
+/// names the file. The `shiprk` command exits with status 4 on it.
+class WriteError : public Error {
+ public:
+  explicit WriteError(const std::string& message) : Error(message) {}
+};
+
 }  // namespace shiprk

@@ -37,11 +37,18 @@ struct PostOptions {
 };
 
 struct PostSummary {
-  std::vector<std::string> files;    ///< everything written
-  std::vector<DamageRegion> damage;  ///< at the last frame
-  std::vector<DamageRegion> holes;   ///< torn regions at the last frame (findHoles)
-  std::string json;                  ///< damage table, gauge peaks and final values
+  std::vector<std::string> files;     ///< everything written
+  std::vector<DamageRegion> damage;   ///< at the last frame
+  std::vector<DamageRegion> holes;    ///< torn regions at the last frame (findHoles)
+  std::string json;                   ///< damage table, gauge peaks and final values
+  std::vector<std::string> warnings;  ///< also in json["warnings"]: what was left out and why
+  std::size_t framesWritten = 0;      ///< frames selected and written
+  double seconds = 0.0;               ///< wall time of the post stage [s]
 };
+
+/// One line for the whole series, e.g. "post: 41 frames → out/results.pvd (82 .vtu), damage
+/// table, 3 pictures in 3.2 s".
+std::string describePost(const PostSummary& summary);
 
 /// Default damage threshold when neither the user nor the material gives one.
 constexpr double kDefaultDamageThreshold = 0.2;

@@ -37,12 +37,7 @@ struct RunOptions {
   long stopAfterStep = 0;
 };
 
-/// A write failed (full disk, I/O error, quota): the message names the file; the last
-/// checkpoint, if any, is intact.
-class WriteError : public Error {
- public:
-  explicit WriteError(const std::string& message) : Error(message) {}
-};
+// WriteError (shiprk/error.hpp): a write failed; the last checkpoint, if any, is intact.
 
 /// Runs a scene on its particle model and writes results. Throws shiprk::Error with a message
 /// naming the particle / stress point, the time and the likely cause on instability, and
