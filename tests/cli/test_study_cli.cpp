@@ -80,8 +80,12 @@ TEST(CliStudy, ThreeCoarseSpacingsGiveTheDocumentedTable) {
   EXPECT_FALSE(rows[1][8].empty());
   for (std::size_t i = 1; i < 4; ++i)
     EXPECT_TRUE(fs::exists(d / ("run-" + std::to_string(i)) / "results.h5"));
-  // The picture needs an X display (this VTK renders through X only): without one the command
-  // says so and still succeeds.
+  // The picture needs an X server (this VTK renders through X only): without a display the
+  // command starts a private Xvfb; where none is installed it says so and still succeeds.
+  const bool xvfb = std::system("command -v Xvfb >/dev/null 2>&1") == 0;
+  if (xvfb) {
+    EXPECT_TRUE(fs::exists(d / "study.png")) << r.output;
+  }
   if (fs::exists(d / "study.png")) {
     EXPECT_GT(fs::file_size(d / "study.png"), 5000u) << "a blank 1000 x 700 PNG is about 3 kB";
   } else {
