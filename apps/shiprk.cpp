@@ -239,13 +239,13 @@ int cmdPost(const GlobalOptions& g, const std::string& resultsPath, shiprk::Post
   const auto summary = shiprk::fileKind(resultsPath) == "shiprk-checkpoint"
                            ? postCheckpoint(g, resultsPath, opt, asJson)
                            : shiprk::postProcess(resultsPath, opt);
-  for (const auto& w : summary.warnings) {  // on stderr with --json and -q too
-    logLine("WARNING: " + w);
-    std::cerr << "WARNING: " << w << "\n";
-  }
-  if (asJson) {
+  if (asJson) {  // the warnings are in it: stdout and stderr stay one JSON document together
     std::cout << summary.json << std::endl;
     return 0;
+  }
+  for (const auto& w : summary.warnings) {  // with -q too: they may change what the user does
+    logLine("WARNING: " + w);
+    std::cerr << "WARNING: " << w << "\n";
   }
   say(g, shiprk::formatDamageTable(summary.damage));
   if (!summary.holes.empty()) {
