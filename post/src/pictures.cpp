@@ -222,7 +222,9 @@ void renderContour(const ParticleModel& model, const Frame& frame, const std::st
     tornMapper->ScalarVisibilityOff();
     tornActor = vtkSmartPointer<vtkActor>::New();
     tornActor->SetMapper(tornMapper);
-    tornActor->GetProperty()->SetColor(0.62, 0.62, 0.62);
+    tornActor->GetProperty()->SetColor(0.7, 0.7, 0.7);
+    tornActor->GetProperty()->SetAmbient(0.4);  // light grey from any side of the plate
+    tornActor->GetProperty()->SetDiffuse(0.6);
     withEdges(tornActor);
   }
 
@@ -284,7 +286,7 @@ void renderContour(const ParticleModel& model, const Frame& frame, const std::st
   vtkCamera* cam = renderer->GetActiveCamera();
   if (camera.empty()) {
     double b[6];
-    whole->GetBounds(b);  // the whole structure, torn cells too: the view does not jump
+    whole->GetBounds(b);  // torn cells too: what is left may be nothing
     const double c[3] = {0.5 * (b[0] + b[1]), 0.5 * (b[2] + b[3]), 0.5 * (b[4] + b[5])};
     // Isometric from (+x, −y, +z): for a ship (x forward, z up) from starboard, aft, above.
     cam->SetFocalPoint(c);
