@@ -418,16 +418,22 @@ int cmdPost(const GlobalOptions& g, const std::string& resultsPath, shiprk::Post
   const auto summary = shiprk::fileKind(resultsPath) == "shiprk-checkpoint"
                            ? postCheckpoint(g, resultsPath, opt, asJson)
                            : shiprk::postProcess(resultsPath, opt);
-  if (asJson) {
+  if (asJson) {  // the warnings are in it: stdout and stderr stay one JSON document together
     std::cout << summary.json << std::endl;
     return 0;
+  }
+  for (const auto& w : summary.warnings) {  // with -q too: they may change what the user does
+    logLine("WARNING: " + w);
+    std::cerr << "WARNING: " << w << "\n";
   }
   say(g, shiprk::formatDamageTable(summary.damage));
   if (!summary.holes.empty()) {
     say(g, "holes (torn cells):");
     say(g, shiprk::formatDamageTable(summary.holes));
   }
-  for (const auto& f : summary.files) say(g, "wrote " + f);
+  if (g.verbose)
+    for (const auto& f : summary.files) say(g, "wrote " + f);
+  say(g, shiprk::describePost(summary));
   // The contour picture is the one the user wants first: say it last, where the eye lands.
   const std::string contour = "_" + opt.contourField + ".png";
   for (const auto& f : summary.files)
@@ -756,6 +762,20 @@ int main(int argc, char** argv) {
   if (g.threads < 0)
     return fail(kExitUsage, "--threads " + std::to_string(g.threads) +
                                 ": expected a positive number of threads");
+  if (*post) {  // CLI11 reads nan and inf as numbers
+    const double th = postOpt.damageThreshold;
+    if (post->count("--threshold") > 0 && !(std::isfinite(th) && th > 0.0)) {
+      std::cerr << "shiprk: error: --threshold " << th
+                << ": expected a finite equivalent plastic strain > 0 (leave it out for the "
+                   "material's failure strain)\n";
+      return kExitUsage;
+    }
+    for (double t : postOpt.times)
+      if (!std::isfinite(t)) {
+        std::cerr << "shiprk: error: --times " << t << ": expected finite times in s\n";
+        return kExitUsage;
+      }
+  }
   try {
     if (*example) {
       g.quiet = exampleQuiet;
