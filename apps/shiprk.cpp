@@ -418,13 +418,15 @@ int cmdPost(const GlobalOptions& g, const std::string& resultsPath, shiprk::Post
   const auto summary = shiprk::fileKind(resultsPath) == "shiprk-checkpoint"
                            ? postCheckpoint(g, resultsPath, opt, asJson)
                            : shiprk::postProcess(resultsPath, opt);
-  if (asJson) {  // the warnings are in it: stdout and stderr stay one JSON document together
-    std::cout << summary.json << std::endl;
-    return 0;
-  }
-  for (const auto& w : summary.warnings) {  // with -q too: they may change what the user does
+  // Warnings on stderr with -q and --json too: they may change what the user does next (with
+  // --json they are also in the document on stdout).
+  for (const auto& w : summary.warnings) {
     logLine("WARNING: " + w);
     std::cerr << "WARNING: " << w << "\n";
+  }
+  if (asJson) {
+    std::cout << summary.json << std::endl;
+    return 0;
   }
   say(g, shiprk::formatDamageTable(summary.damage));
   if (!summary.holes.empty()) {

@@ -4,6 +4,7 @@
 #include <fcntl.h>
 #include <spawn.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <array>
 #include <cstdio>
@@ -17,7 +18,8 @@ namespace shiprk::testing {
 
 struct Outcome {
   int status = -1;
-  std::string output;  ///< stdout and stderr together
+  std::string output;  ///< stdout and stderr together (stdout alone for runShiprkStdout)
+  std::string errors;  ///< stderr, for runShiprkStdout
 };
 
 /// `shiprk ARGS`, with the exit status (-1 if it did not exit normally). ENV: assignments
@@ -31,6 +33,27 @@ inline Outcome runShiprk(const std::string& args, const std::string& env = "") {
   while (fgets(buf.data(), buf.size(), p)) o.output += buf.data();
   const int rc = pclose(p);
   o.status = WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+  return o;
+}
+
+/// `shiprk ARGS` with stdout and stderr apart: for commands whose stdout is a document
+/// (`--json`) while warnings go to stderr.
+inline Outcome runShiprkStdout(const std::string& args) {
+  const auto err = std::filesystem::temp_directory_path() /
+                   ("shiprk_cli_stderr_" + std::to_string(::getpid()) + ".txt");
+  const std::string cmd = std::string(SHIPRK_BINARY) + " " + args + " 2>" + err.string();
+  Outcome o;
+  FILE* p = popen(cmd.c_str(), "r");
+  if (!p) return o;
+  std::array<char, 4096> buf{};
+  while (fgets(buf.data(), buf.size(), p)) o.output += buf.data();
+  const int rc = pclose(p);
+  o.status = WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+  if (FILE* e = std::fopen(err.c_str(), "r")) {
+    while (fgets(buf.data(), buf.size(), e)) o.errors += buf.data();
+    std::fclose(e);
+  }
+  std::filesystem::remove(err);
   return o;
 }
 

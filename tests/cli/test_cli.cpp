@@ -18,6 +18,7 @@ using shiprk::testing::freshDir;
 using shiprk::testing::Outcome;
 
 using shiprk::testing::runShiprk;
+using shiprk::testing::runShiprkStdout;
 
 TEST(Cli, VersionAndHelp) {
   const auto v = runShiprk("--version");
@@ -83,8 +84,8 @@ TEST(Cli, MeshRunPostInfoChain) {
   const auto p = runShiprk("post " + (d / "results.h5").string() + " -o " + (d / "post").string());
   ASSERT_EQ(p.status, 0) << p.output;
   EXPECT_NE(p.output.find(".pvd"), std::string::npos) << p.output;
-  const auto pj =
-      runShiprk("post --json " + (d / "results.h5").string() + " -o " + (d / "post2").string());
+  const auto pj = runShiprkStdout("post --json " + (d / "results.h5").string() + " -o " +
+                                  (d / "post2").string());
   ASSERT_EQ(pj.status, 0) << pj.output;
   nlohmann::json pjson;
   EXPECT_NO_THROW(pjson = nlohmann::json::parse(pj.output)) << pj.output;
@@ -131,8 +132,8 @@ TEST(ShipModels, ReducedWarshipRunsAndTheBottomIsDepressedAmidships) {
   EXPECT_GT(j["peak"]["plastic_strain"].get<double>(), 0.01);
   // The plating tears (failure strain 0.06, docs/erosion.md): the largest damage region of the
   // post stage (plastic strain beyond the failure strain) is the bottom amidships.
-  const auto p =
-      runShiprk("post --json " + (d / "results.h5").string() + " -o " + (d / "post").string());
+  const auto p = runShiprkStdout("post --json " + (d / "results.h5").string() + " -o " +
+                                 (d / "post").string());
   ASSERT_EQ(p.status, 0) << p.output;
   const auto pj = nlohmann::json::parse(p.output);
   ASSERT_GE(pj["damage"].size(), 1u) << p.output;

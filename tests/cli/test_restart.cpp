@@ -29,6 +29,7 @@ extern char** environ;
 namespace fs = std::filesystem;
 using shiprk::testing::freshDir;
 using shiprk::testing::runShiprk;
+using shiprk::testing::runShiprkStdout;
 
 namespace {
 
@@ -266,10 +267,12 @@ TEST_F(Restart, SigtermStopsAfterACheckpointAndRestartFinishesIdentically) {
   EXPECT_NE(log.find("stopped by SIGTERM at step"), std::string::npos) << log;
 
   // The frames so far can be looked at before the run is continued: post on the checkpoint.
-  const auto partial = runShiprk("post --json " + (out / "checkpoint.h5").string() + " -o " +
-                                 (base_ / "term-partial").string());
+  const auto partial = runShiprkStdout("post --json " + (out / "checkpoint.h5").string() + " -o " +
+                                       (base_ / "term-partial").string());
   ASSERT_EQ(partial.status, 0) << partial.output;
   const auto pj = nlohmann::json::parse(partial.output);
+  // Its warning (no time histories yet) is in the document and on stderr.
+  EXPECT_NE(partial.errors.find("WARNING: "), std::string::npos) << partial.errors;
   EXPECT_GE(pj["frames"].get<int>(), 1) << partial.output;
   EXPECT_TRUE(fs::exists(out / "checkpoint.h5"));  // untouched: the run can still continue
 
