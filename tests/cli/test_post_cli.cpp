@@ -2,6 +2,7 @@
 // virtual display (plain `xvfb-run -a`), no Xvfb at all, a full disk; its command-line checks
 // and what it prints.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <array>
@@ -20,10 +21,11 @@ using shiprk::testing::runShiprk;
 
 namespace {
 
-/// Results of the small CLI plate (81 particles, 4 frames), made once for this file's tests.
+/// Results of the small CLI plate (81 particles, 4 frames), made once per test process: ctest
+/// runs each test in a process of its own, side by side, so the folder is the process's own.
 const std::string& smallResults() {
   static const std::string path = [] {
-    const fs::path d = freshDir("post_results");
+    const fs::path d = freshDir("post_results_" + std::to_string(::getpid()));
     const std::string scene = std::string(SHIPRK_SOURCE_DIR) + "/tests/scenes/cli_small_plate.yaml";
     const Outcome r = runShiprk("run " + scene + " -o " + d.string() + " -j 1 -q");
     return r.status == 0 ? (d / "results.h5").string() : std::string();
