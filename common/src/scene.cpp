@@ -249,6 +249,22 @@ const std::vector<GeometryType>& geometryTypes() {
                   {"merge_tolerance", Kind::Positive, "m"}},
                  {},
                  true});
+    // An FE shell deck: its parts name the components, its thicknesses and materials are
+    // used unless the scene gives them by part (mesher/src/fe_mesh.cpp).
+    t.push_back({"fe_mesh",
+                 {{"file",
+                   Kind::File,
+                   "",
+                   true,
+                   {".k", ".key", ".dyn", ".inp", ".bdf", ".dat", ".nas", ".blk", ".msh"}},
+                  {"format", Kind::Text, "", false, {"dyna", "abaqus", "nastran", "gmsh"}},
+                  {"units",
+                   Kind::Text,
+                   "",
+                   true,
+                   {"m", "m-kg-s", "mm", "mm-t-s", "mm-kg-ms", "mm-g-ms", "mm-kg-s", "in-lbf-s"}}},
+                 {},
+                 true});
     return t;
   }();
   return types;
@@ -925,8 +941,10 @@ void Parser::parseGeometryEntry(const Node& n, std::size_t index) {
                 "a map of " + what + " by part");
   };
 
+  // An FE deck carries its parts' thicknesses and materials; the scene may override them.
+  const bool fromDeck = type == "fe_mesh";
   const Entry* th = m.find("thickness");
-  if (!th)
+  if (!th && !fromDeck)
     fail(m.line, path + ".thickness",
          "missing required key, expected the shell thickness in m" +
              std::string(parted ? " (or a map by part: default, " + join(g->parts) + ")" : ""));
@@ -946,7 +964,7 @@ void Parser::parseGeometryEntry(const Node& n, std::size_t index) {
                fmt(h * 1e-3) + " (lengths are in m)");
     return h;
   };
-  if (th->value.IsMap()) {
+  if (th && th->value.IsMap()) {
     const MapView tm = partMap(*th, "thickness");
     for (const auto& e : tm.entries) {
       const double h = checkThickness(number(e, tm, "m"), e.line, tm.keyPath(e.key));
@@ -955,15 +973,15 @@ void Parser::parseGeometryEntry(const Node& n, std::size_t index) {
       else
         spec.thicknessOf[e.key] = h;
     }
-  } else {
+  } else if (th) {
     spec.thickness = checkThickness(number(*th, m, "m"), th->line, path + ".thickness");
   }
 
   const Entry* mat = m.find("material");
-  if (!mat)
+  if (!mat && !fromDeck)
     fail(m.line, path + ".material",
          "missing required key, expected a material name (defined under materials: or built-in)");
-  if (mat->value.IsMap()) {
+  if (mat && mat->value.IsMap()) {
     const MapView mm = partMap(*mat, "material");
     for (const auto& e : mm.entries) {
       const std::string ref = materialReference(e.value, e.line, mm.keyPath(e.key));
@@ -972,7 +990,7 @@ void Parser::parseGeometryEntry(const Node& n, std::size_t index) {
       else
         spec.materialOf[e.key] = ref;
     }
-  } else {
+  } else if (mat) {
     spec.material = materialReference(mat->value, mat->line, path + ".material");
   }
 

@@ -19,6 +19,7 @@
 #include <sstream>
 #include <unordered_map>
 
+#include "fe_deck.hpp"
 #include "generators.hpp"
 #include "gmsh_session.hpp"
 #include "mesh_assembly.hpp"
@@ -348,6 +349,7 @@ MeshEstimate estimateMesh(const Scene& scene) {
     throw Error(
         scene.path, 0, "resolution.spacing",
         "must be a positive particle spacing [m], got " + std::to_string(scene.resolution.spacing));
+  if (isFeScene(scene)) return estimateFeMesh(scene);
   const char* verboseEnv = std::getenv("SHIPRK_GMSH_VERBOSE");
   GmshSession session(verboseEnv && *verboseEnv && std::string(verboseEnv) != "0");
   const std::vector<Part> parts = makeParts(scene, contextOf(scene));
@@ -366,6 +368,15 @@ ParticleModel buildModel(const Scene& scene, MeshReport* report, const MeshLimit
     throw Error(scene.path, 0, "resolution.spacing",
                 "must be a positive particle spacing [m], got " + std::to_string(h));
   if (scene.geometry.empty()) throw Error(scene.path, 0, "geometry", "the scene has no geometry");
+  // An FE deck is a mesh already: its cells are taken as they are, gmsh does not mesh it.
+  if (isFeScene(scene)) {
+    ParticleModel model = buildFeModel(scene, rep);
+    if (limits.maxParticles > 0 && model.numParticles() > limits.maxParticles)
+      throw Error(scene.path, 0, "geometry",
+                  "the FE deck has " + std::to_string(model.numParticles()) +
+                      " particles, above --max-particles " + std::to_string(limits.maxParticles));
+    return model;
+  }
   const double grading = res.grading > 1.0 ? res.grading : 1.3;
 
   const char* verboseEnv = std::getenv("SHIPRK_GMSH_VERBOSE");
