@@ -234,6 +234,15 @@ Imported load(const GeometrySpec& g, const std::string& sceneDir) {
       throw Error(im.deck.file, 0, "node",
                   "node " + std::to_string(im.deck.nodes[k].id) +
                       " is defined twice, expected unique node ids");
+  // Undefined nodes first: they are the deck's own error, whatever the scene gives.
+  for (const FeShell& s : im.deck.shells)
+    for (int q = 0; q < s.count; ++q) {
+      const long id = s.nodes[static_cast<std::size_t>(q)];
+      if (!im.nodeIndex.count(id))
+        throw Error(s.file, s.line, s.card.empty() ? "element" : s.card,
+                    "node " + std::to_string(id) + " of element " + std::to_string(s.id) +
+                        " is not defined, expected a node defined in the deck");
+    }
   if (im.deck.shells.empty())
     throw Error(
         g.params.file, g.params.lineOf("file"), "file",
@@ -438,7 +447,13 @@ ParticleModel buildFeModel(const Scene& scene, MeshReport& rep) {
       }
       addSet(name, nodeIds);
     }
-    for (const auto& what : deck.ignored) ignored.push_back(what);
+    // The readers name the sets NAME.<set>; the entry's name is known here.
+    for (std::string what : deck.ignored) {
+      for (std::size_t at = what.find("NAME."); at != std::string::npos;
+           at = what.find("NAME.", at + g.name.size()))
+        what.replace(at, 4, g.name);
+      ignored.push_back(what);
+    }
     for (const auto& [what, n] : deck.skipped)
       rep.warnings.push_back("'" + deck.file + "': " + std::to_string(n) + " " + what +
                              " skipped (only 3- and 4-node shells are imported)");

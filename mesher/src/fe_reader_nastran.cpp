@@ -57,7 +57,8 @@ std::pair<std::string, std::vector<std::string>> split(const std::string& t, boo
     return {first, f};
   }
   std::string first = trim(t.substr(0, std::min<std::size_t>(8, t.size())));
-  large = !first.empty() && first.back() == '*';
+  // A large-field card's name ends with '*', its continuation lines start with '*'.
+  large = !first.empty() && (first.back() == '*' || first.front() == '*');
   const int width = large ? 16 : 8, count = large ? 4 : 8;
   const std::string rest = t.size() > 8 ? t.substr(8) : "";
   return {first, splitFixed(rest, width, count)};

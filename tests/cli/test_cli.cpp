@@ -163,3 +163,18 @@ TEST(ShipModels, MidshipBlockSetsUpAtTheShipsStep) {
   ASSERT_TRUE(std::regex_search(r.output, rows, std::regex("(\\d+) constraint rows"))) << r.output;
   EXPECT_GT(std::stol(rows[1].str()), 1000) << r.output;
 }
+
+// An FE deck as the geometry, through the command: mesh, then a checked run with a boundary
+// condition on one of the deck's node sets.
+TEST(Cli, ImportedFeDeckMeshesAndChecks) {
+  const auto d = freshDir("fe_import");
+  const std::string scene = std::string(SHIPRK_SOURCE_DIR) + "/tests/scenes/fe/panel_dyna.yaml";
+  const std::string out = " -o " + d.string() + " -j 1";
+  const auto m = runShiprk("mesh " + scene + out);
+  ASSERT_EQ(m.status, 0) << m.output;
+  EXPECT_TRUE(fs::exists(d / "model.h5"));
+  EXPECT_NE(m.output.find("20 particles"), std::string::npos) << m.output;
+  EXPECT_NE(m.output.find("*BOUNDARY_SPC_SET on set 1 ignored"), std::string::npos) << m.output;
+  const auto r = runShiprk("run " + scene + out + " --check");
+  ASSERT_EQ(r.status, 0) << r.output;
+}
