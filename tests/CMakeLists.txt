@@ -29,7 +29,7 @@ if(TARGET test_common)
 endif()
 shiprk_test_suite(test_mesher mesher unit 300 shiprk_mesher gmsh::gmsh ${VTK_LIBRARIES})
 shiprk_test_suite(test_solver solver unit 300 shiprk_solver CGAL::CGAL OpenMP::OpenMP_CXX)
-shiprk_test_suite(test_post post unit 300 shiprk_post ${VTK_LIBRARIES})
+shiprk_test_suite(test_post post unit 300 shiprk_post ${VTK_LIBRARIES} HDF5::HDF5)
 shiprk_test_suite(test_validation validation validation 1800 shiprk_mesher shiprk_solver
                   shiprk_post OpenMP::OpenMP_CXX)
 # The seed's examples at their finest resolution (tens of minutes): label slow.
@@ -39,6 +39,16 @@ shiprk_test_suite(test_validation_slow validation_slow slow 7200 shiprk_mesher s
 shiprk_test_suite(test_cli cli unit 600 shiprk_common nlohmann_json::nlohmann_json)
 if(TARGET test_cli)
   add_dependencies(test_cli shiprk)
+endif()
+# meshio (Debian's python3-meshio, with python3-h5py; scripts/setup) reads the .vtu series and
+# the XDMF index that `shiprk post` writes. Debian's own python3, where those packages live.
+find_program(SHIPRK_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(SHIPRK_PYTHON3 AND TARGET shiprk)
+  add_test(NAME Meshio.ReadsTheSeriesAndTheXdmf
+           COMMAND ${SHIPRK_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/post/meshio_reads.py
+                   $<TARGET_FILE:shiprk> ${CMAKE_CURRENT_SOURCE_DIR}/scenes/cli_small_plate.yaml)
+  set_tests_properties(Meshio.ReadsTheSeriesAndTheXdmf PROPERTIES LABELS unit TIMEOUT 300
+                       ENVIRONMENT "OMP_NUM_THREADS=1")
 endif()
 # The project stands on its own: no source, scene, CMake file, script or test names a folder
 # beside the checkout (tests/self_contained.cmake says what it scans).

@@ -147,9 +147,10 @@ RunEstimate estimateRun(const ParticleModel& m, int thicknessPoints, std::size_t
                                  e.historyMemory;
   e.memoryBytes = e.baselineMemory + std::max(setupPeak, runState);
 
-  const std::uint64_t modelDatasets = 2 + 4 + 3 + 4 + 11 + m.particleSets.size();
-  e.modelOutput = kFixedOverhead + modelData + textBytes + strings * kStringOverhead +
-                  modelDatasets * kDatasetOverhead + 7 * kGroupOverhead;
+  const std::uint64_t modelDatasets = 2 + 4 + 4 + 4 + 11 + m.particleSets.size();
+  // The file also holds the cells as an XDMF topology (cells/xdmf_mixed): one code per cell.
+  e.modelOutput = kFixedOverhead + modelData + (c + nodes) * kInt + textBytes +
+                  strings * kStringOverhead + modelDatasets * kDatasetOverhead + 7 * kGroupOverhead;
   // Displacement, velocity (3N each), fiber (3K), five cell fields (M), particle ε_p (N).
   e.frameOutput = (7 * n + 3 * k + 5 * c) * kDouble + 9 * kDatasetOverhead + kGroupOverhead;
   e.historyOutput = historyValues * kDouble + (6 + 2 * gauges) * kDatasetOverhead +

@@ -822,6 +822,17 @@ void writeModelGroup(H5Writer& w, const ParticleModel& m) {
     w.ints(p.get(), where, "offset", m.cellOffset, "1");
     w.ints(p.get(), where, "nodes", m.cellNodes, "1");
     w.ints(p.get(), where, "component", m.cellComponent, "1");
+    // The cells once more as an XDMF "Mixed" topology (each cell's type code, then its nodes),
+    // so that an .xdmf file can point ParaView and meshio at the cells without a copy: neither
+    // can build cells from the CSR pair above.
+    std::vector<int> mixed;
+    mixed.reserve(m.numCells() + m.cellNodes.size());
+    for (std::size_t c = 0; c < m.numCells(); ++c) {
+      const int b = m.cellOffset[c], e = m.cellOffset[c + 1];
+      mixed.push_back(e - b == 4 ? kXdmfQuadrilateral : kXdmfTriangle);
+      mixed.insert(mixed.end(), m.cellNodes.begin() + b, m.cellNodes.begin() + e);
+    }
+    w.ints(p.get(), where, "xdmf_mixed", mixed, "1");
   }
   {
     Hid p = w.group(g.get(), root, "components");
@@ -1271,6 +1282,30 @@ const History& ResultsReader::history() const { return impl_->history; }
 const RunInfo& ResultsReader::info() const { return impl_->info; }
 std::size_t ResultsReader::numFrames() const { return impl_->frameNames.size(); }
 std::vector<double> ResultsReader::frameTimes() const { return impl_->times; }
+
+std::string ResultsReader::frameGroup(std::size_t i) const {
+  if (i >= impl_->frameNames.size())
+    throw Error(impl_->file.path() + ": frame " + std::to_string(i) + " requested, the file has " +
+                std::to_string(impl_->frameNames.size()));
+  return "/frames/" + impl_->frameNames[i];
+}
+
+std::vector<std::string> ResultsReader::frameDatasets(std::size_t i) const {
+  const H5Reader& r = impl_->file;
+  const std::string object = frameGroup(i);
+  Hid g(r.check(H5Gopen2(r.file(), object.c_str(), H5P_DEFAULT), "H5Gopen2", object), H5Gclose);
+  std::vector<std::string> names;
+  for (const auto& f : kFrameFields)
+    if (r.exists(g.get(), object, f.name)) names.emplace_back(f.name);
+  return names;
+}
+
+bool ResultsReader::hasXdmfTopology() const {
+  const H5Reader& r = impl_->file;
+  Hid g(r.check(H5Gopen2(r.file(), "/model/cells", H5P_DEFAULT), "H5Gopen2", "/model/cells"),
+        H5Gclose);
+  return r.exists(g.get(), "/model/cells", "xdmf_mixed");
+}
 
 Frame ResultsReader::frame(std::size_t i) const {
   const H5Reader& r = impl_->file;

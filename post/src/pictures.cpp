@@ -99,6 +99,19 @@ vtkSmartPointer<vtkDoubleArray> magnitude(vtkDataArray* a, const char* name) {
   return s;
 }
 
+/// A field name's title in a picture: the unit suffix (docs/post.md) written as "(unit)", in
+/// parentheses since VTK's font draws brackets as parentheses.
+std::string labelOf(const std::string& name, const std::string& what = "") {
+  const std::pair<const char*, const char*> units[] = {
+      {"_m_s", "m/s"}, {"_m2", "m^2"}, {"_Pa", "Pa"}, {"_m", "m"}};
+  for (const auto& [suffix, unit] : units) {
+    const std::string s = suffix;
+    if (name.size() > s.size() && name.ends_with(s))
+      return name.substr(0, name.size() - s.size()) + what + " (" + unit + ")";
+  }
+  return name + what + " (-)";
+}
+
 /// Adds derived arrays to the grid where the field needs one (MPa, magnitudes).
 Coloring chooseColoring(vtkUnstructuredGrid* grid, const std::string& field) {
   vtkCellData* cd = grid->GetCellData();
@@ -107,43 +120,46 @@ Coloring chooseColoring(vtkUnstructuredGrid* grid, const std::string& field) {
     return Error("contour field '" + field + "': the frame has no " + needs);
   };
   if (field == "plastic_strain") {
-    if (cd->GetArray("plastic_strain_max"))
-      return {"plastic_strain_max", true, "equivalent plastic strain, max over thickness (-)"};
-    if (pd->GetArray("plastic_strain_max"))
-      return {"plastic_strain_max", false, "equivalent plastic strain, max over thickness (-)"};
+    if (cd->GetArray(fieldname::kPlasticStrainMax))
+      return {fieldname::kPlasticStrainMax, true,
+              "equivalent plastic strain, max over thickness (-)"};
+    if (pd->GetArray(fieldname::kPlasticStrainMax))
+      return {fieldname::kPlasticStrainMax, false,
+              "equivalent plastic strain, max over thickness (-)"};
     throw missing("plastic strain");
   }
   if (field == "mises") {
-    vtkDataArray* a = cd->GetArray("mises_max");
+    vtkDataArray* a = cd->GetArray(fieldname::kMisesMax);
     if (!a) throw missing("von Mises stress (misesMax)");
     cd->AddArray(scaled(a, "mises_max_MPa", 1e-6));
     return {"mises_max_MPa", true, "von Mises stress, max over thickness (MPa)"};
   }
   if (field == "displacement") {
-    vtkDataArray* a = pd->GetArray("displacement");
+    vtkDataArray* a = pd->GetArray(fieldname::kDisplacement);
     if (!a) throw missing("displacement");
-    pd->AddArray(magnitude(a, "displacement_magnitude"));
-    return {"displacement_magnitude", false, "displacement magnitude (m)"};
+    pd->AddArray(magnitude(a, "displacement_magnitude_m"));
+    return {"displacement_magnitude_m", false, "displacement magnitude (m)"};
   }
   for (int pass = 0; pass < 2; ++pass) {
     vtkDataSetAttributes* attr = pass == 0 ? static_cast<vtkDataSetAttributes*>(cd) : pd;
     vtkDataArray* a = attr->GetArray(field.c_str());
     if (!a) continue;
-    if (a->GetNumberOfComponents() == 1) return {field, pass == 0, field};
+    if (a->GetNumberOfComponents() == 1) return {field, pass == 0, labelOf(field)};
     const std::string name = field + "_magnitude";
     attr->AddArray(magnitude(a, name.c_str()));
-    return {name, pass == 0, field + " magnitude"};
+    return {name, pass == 0, labelOf(field, " magnitude")};
   }
-  throw Error("contour field '" + field +
-              "' is unknown: expected plastic_strain, mises, displacement or a field name of "
-              "the shell output (e.g. plastic_strain_mid, mises_mid, thickness_strain, velocity)");
+  throw Error(
+      "contour field '" + field +
+      "' is unknown: expected plastic_strain, mises, displacement or a field name of "
+      "the shell output (e.g. plastic_strain_mid, mises_mid_Pa, thickness_strain, velocity_m_s)");
 }
 
 /// The cells of `grid` that are torn (eroded = 1) or not.
 vtkSmartPointer<vtkUnstructuredGrid> erodedOrNot(vtkUnstructuredGrid* grid, bool eroded) {
   auto keep = vtkSmartPointer<vtkThreshold>::New();
   keep->SetInputData(grid);
-  keep->SetInputArrayToProcess(0, 0, 0, vtkDataObject::FIELD_ASSOCIATION_CELLS, "eroded");
+  keep->SetInputArrayToProcess(0, 0, 0, vtkDataObject::FIELD_ASSOCIATION_CELLS, fieldname::kEroded);
   keep->SetThresholdFunction(vtkThreshold::THRESHOLD_BETWEEN);
   keep->SetLowerThreshold(eroded ? 0.5 : -0.5);
   keep->SetUpperThreshold(eroded ? 1.5 : 0.5);
@@ -165,7 +181,7 @@ void renderContour(const ParticleModel& model, const Frame& frame, const std::st
   const Coloring color = chooseColoring(whole, field);  // adds derived arrays to every cell
   // Torn cells are left out, so that holes show as holes.
   vtkSmartPointer<vtkUnstructuredGrid> grid = whole, torn;
-  if (whole->GetCellData()->GetArray("eroded")) {
+  if (whole->GetCellData()->GetArray(fieldname::kEroded)) {
     grid = erodedOrNot(whole, false);
     torn = erodedOrNot(whole, true);
   }

@@ -109,6 +109,18 @@ PostSummary run(const Source& src, const PostOptions& opt) {
     last = src.frame(selected.back());
   }
 
+  // --- XDMF index of the results file: ParaView and meshio read the HDF5 directly -------------
+  if (opt.writeXdmf && src.xdmf) {
+    try {
+      src.xdmf(outPath(".xdmf"));
+      summary.files.push_back(outPath(".xdmf"));
+    } catch (const WriteError&) {
+      throw;
+    } catch (const Error& e) {
+      warnings.push_back(std::string("no XDMF: ") + e.what());
+    }
+  }
+
   // --- damage at the last selected frame -----------------------------------------------------
   nlohmann::json damage = nlohmann::json::array();
   bool hasPlastic = true;

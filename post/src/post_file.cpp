@@ -15,6 +15,7 @@ PostSummary postProcess(const std::string& resultsPath, const PostOptions& optio
   src.times = reader.frameTimes();
   src.frame = [&reader](std::size_t i) { return reader.frame(i); };
   src.label = resultsPath;
+  src.xdmf = [&](const std::string& path) { post::writeXdmf(reader, resultsPath, path); };
   PostOptions opt = options;
   if (opt.stem.empty()) opt.stem = std::filesystem::path(resultsPath).stem().string();
   return post::run(src, opt);

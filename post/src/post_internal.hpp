@@ -29,6 +29,36 @@ void commitTemporary(const std::string& tmp, const std::string& path);
 void writeWithVtk(vtkAlgorithm* writer, const std::function<bool()>& write, const std::string& tmp,
                   const std::string& path);
 
+// --- field names -----------------------------------------------------------------------------
+
+/// Names of the fields in the post outputs (.vtu, .xdmf, picture titles): the SI unit as a
+/// suffix in the style of the CSV columns (`_m`, `_m_s`, `_Pa`, `_m2`), none for dimensionless
+/// values, indices and flags. docs/post.md has the table.
+namespace fieldname {
+inline constexpr const char* kDisplacement = "displacement_m";
+inline constexpr const char* kVelocity = "velocity_m_s";
+inline constexpr const char* kPlasticStrainMid = "plastic_strain_mid";
+inline constexpr const char* kPlasticStrainMax = "plastic_strain_max";
+inline constexpr const char* kMisesMid = "mises_mid_Pa";
+inline constexpr const char* kMisesMax = "mises_max_Pa";
+inline constexpr const char* kThicknessStrain = "thickness_strain";
+inline constexpr const char* kEroded = "eroded";
+inline constexpr const char* kComponentId = "component_id";
+inline constexpr const char* kMaterialId = "material_id";
+inline constexpr const char* kThickness = "thickness_m";
+inline constexpr const char* kArea = "area_m2";
+/// Field data (one value per file): the frame's time, as ParaView and meshio read it.
+inline constexpr const char* kTimeValue = "TimeValue";
+/// Field data: the names of the components (materials), row c the name of component_id
+/// (material_id) c, UTF-8 padded with zero bytes to the longest name (a UInt8 table: meshio
+/// refuses VTK string arrays).
+inline constexpr const char* kComponentNames = "component_names";
+inline constexpr const char* kMaterialNames = "material_names";
+}  // namespace fieldname
+
+/// The rows of a name table (fieldname::kComponentNames), zero padding removed.
+std::vector<std::string> readNameTable(vtkDataArray* table);
+
 // --- VTK series (vtk_output.cpp) ------------------------------------------------------------
 
 /// Cells whose stress point is eroded (torn, docs/erosion.md): its material has a failure
@@ -39,16 +69,17 @@ void writeWithVtk(vtkAlgorithm* writer, const std::function<bool()>& write, cons
 std::vector<char> erodedCells(const ParticleModel& model, const Frame& frame);
 
 /// The deformed mid-surface: points X + û, model cells as VTK_QUAD/VTK_TRIANGLE, point fields
-/// displacement [m], velocity [m/s], plastic_strain_max [-]; cell fields plastic_strain_mid,
-/// plastic_strain_max, mises_mid [Pa], mises_max [Pa], thickness_strain [-], component_id,
-/// material_id, thickness [m], eroded (1/0, where a material can fail). Frame fields that are
-/// empty are left out.
+/// displacement_m, velocity_m_s, plastic_strain_max; cell fields plastic_strain_mid,
+/// plastic_strain_max, mises_mid_Pa, mises_max_Pa, thickness_strain, component_id,
+/// material_id, thickness_m, eroded (1/0, where a material can fail); field data TimeValue
+/// (the frame's time) and the name tables. Frame fields that are empty are left out.
 vtkSmartPointer<vtkUnstructuredGrid> shellGrid(const ParticleModel& model, const Frame& frame);
-/// The particles as VTK_VERTEX cells with the point fields of shellGrid plus area [m²],
-/// component_id (first membership) and thickness [m].
+/// The particles as VTK_VERTEX cells with the point fields of shellGrid plus area_m2,
+/// component_id (first membership) and thickness_m; the field data of shellGrid.
 vtkSmartPointer<vtkUnstructuredGrid> particleGrid(const ParticleModel& model, const Frame& frame);
 /// The shell as solids between X + û ∓ h/2·fiber (current fibers where the frame has them):
-/// quads become VTK_HEXAHEDRON, triangles VTK_WEDGE; the cell fields of shellGrid.
+/// quads become VTK_HEXAHEDRON, triangles VTK_WEDGE; the cell fields and field data of
+/// shellGrid.
 vtkSmartPointer<vtkUnstructuredGrid> thickShellGrid(const ParticleModel& model, const Frame& frame);
 
 /// Writes a grid as binary .vtu (zlib), through PATH.tmp and a rename.
@@ -63,6 +94,16 @@ struct PvdEntry {
 };
 /// Writes the ParaView collection index, through PATH.tmp and a rename.
 void writePvd(const std::string& path, const std::vector<PvdEntry>& entries);
+
+// --- XDMF (xdmf.cpp) -------------------------------------------------------------------------
+
+/// Writes an XDMF 3 file describing the results file `resultsPath` (a temporal collection of
+/// its frames: reference positions, the cells of /model/cells/xdmf_mixed, the frame fields under
+/// the names of `field`), every array a reference into the results file, which is named by its
+/// path relative to the XDMF file's folder. Through PATH.tmp and a rename. Throws shiprk::Error
+/// when the results file lacks the XDMF topology (older versions).
+void writeXdmf(const ResultsReader& reader, const std::string& resultsPath,
+               const std::string& xdmfPath);
 
 // --- damage (damage.cpp) --------------------------------------------------------------------
 
@@ -149,6 +190,8 @@ struct Source {
   std::vector<double> times;      ///< [s], one per frame
   std::function<Frame(std::size_t)> frame;
   std::string label;  ///< where the data came from, for messages and the summary
+  /// Writes the XDMF index of the source to the given path; empty where the source is no file.
+  std::function<void(const std::string&)> xdmf;
 };
 PostSummary run(const Source& source, const PostOptions& options);
 

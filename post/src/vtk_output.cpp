@@ -4,9 +4,11 @@
 #include <vtkCellData.h>
 #include <vtkCellType.h>
 #include <vtkDoubleArray.h>
+#include <vtkFieldData.h>
 #include <vtkIntArray.h>
 #include <vtkPointData.h>
 #include <vtkPoints.h>
+#include <vtkUnsignedCharArray.h>
 #include <vtkXMLUnstructuredGridWriter.h>
 
 #include <cstdio>
@@ -68,12 +70,12 @@ vtkSmartPointer<vtkPoints> deformedPoints(const ParticleModel& model, const Fram
 void addPointFields(vtkDataSetAttributes* pd, const ParticleModel& model, const Frame& frame) {
   const auto n = static_cast<vtkIdType>(model.numParticles());
   if (present(frame.displacement, 3 * model.numParticles(), "displacement"))
-    pd->AddArray(makeArray("displacement", 3, n, frame.displacement.data()));
+    pd->AddArray(makeArray(fieldname::kDisplacement, 3, n, frame.displacement.data()));
   if (present(frame.velocity, 3 * model.numParticles(), "velocity"))
-    pd->AddArray(makeArray("velocity", 3, n, frame.velocity.data()));
+    pd->AddArray(makeArray(fieldname::kVelocity, 3, n, frame.velocity.data()));
   if (!frame.particlePlasticStrainMax.empty() || !frame.plasticStrainMax.empty()) {
     const std::vector<double> eps = particlePlasticStrain(model, frame);
-    pd->AddArray(makeArray("plastic_strain_max", 1, n, eps.data()));
+    pd->AddArray(makeArray(fieldname::kPlasticStrainMax, 1, n, eps.data()));
   }
 }
 
@@ -83,17 +85,17 @@ void addCellFields(vtkDataSetAttributes* cd, const ParticleModel& model, const F
   const auto mm = static_cast<vtkIdType>(m);
   if (const std::vector<char> torn = erodedCells(model, frame); !torn.empty()) {
     const std::vector<double> v(torn.begin(), torn.end());
-    cd->AddArray(makeArray("eroded", 1, mm, v.data()));
+    cd->AddArray(makeArray(fieldname::kEroded, 1, mm, v.data()));
   }
   struct Field {
     const std::vector<double>* v;
     const char* name;
   };
-  const Field fields[] = {{&frame.plasticStrainMid, "plastic_strain_mid"},
-                          {&frame.plasticStrainMax, "plastic_strain_max"},
-                          {&frame.misesMid, "mises_mid"},
-                          {&frame.misesMax, "mises_max"},
-                          {&frame.thicknessStrain, "thickness_strain"}};
+  const Field fields[] = {{&frame.plasticStrainMid, fieldname::kPlasticStrainMid},
+                          {&frame.plasticStrainMax, fieldname::kPlasticStrainMax},
+                          {&frame.misesMid, fieldname::kMisesMid},
+                          {&frame.misesMax, fieldname::kMisesMax},
+                          {&frame.thicknessStrain, fieldname::kThicknessStrain}};
   for (const Field& f : fields)
     if (present(*f.v, m, f.name)) cd->AddArray(makeArray(f.name, 1, mm, f.v->data()));
 
@@ -117,9 +119,39 @@ void addCellFields(vtkDataSetAttributes* cd, const ParticleModel& model, const F
     }
     thickness[c] = h;
   }
-  cd->AddArray(makeIntArray("component_id", model.cellComponent));
-  cd->AddArray(makeIntArray("material_id", material));
-  cd->AddArray(makeArray("thickness", 1, mm, thickness.data()));
+  cd->AddArray(makeIntArray(fieldname::kComponentId, model.cellComponent));
+  cd->AddArray(makeIntArray(fieldname::kMaterialId, material));
+  cd->AddArray(makeArray(fieldname::kThickness, 1, mm, thickness.data()));
+}
+
+/// Names as a table of bytes, one row per name, zero-padded to the longest (at least one byte
+/// wide, so that an empty table or empty names still make a valid array).
+vtkSmartPointer<vtkUnsignedCharArray> makeNameTable(const char* name,
+                                                    const std::vector<std::string>& names) {
+  std::size_t width = 1;
+  for (const std::string& s : names) width = std::max(width, s.size());
+  auto a = vtkSmartPointer<vtkUnsignedCharArray>::New();
+  a->SetName(name);
+  a->SetNumberOfComponents(static_cast<int>(width));
+  a->SetNumberOfTuples(static_cast<vtkIdType>(names.size()));
+  for (std::size_t r = 0; r < names.size(); ++r)
+    for (std::size_t c = 0; c < width; ++c)
+      a->SetTypedComponent(static_cast<vtkIdType>(r), static_cast<int>(c),
+                           c < names[r].size() ? static_cast<unsigned char>(names[r][c]) : 0);
+  return a;
+}
+
+/// What every file of the series carries once: its time and the name tables.
+void addFieldData(vtkDataObject* grid, const ParticleModel& model, const Frame& frame) {
+  auto fd = vtkSmartPointer<vtkFieldData>::New();
+  fd->AddArray(makeArray(fieldname::kTimeValue, 1, 1, &frame.time));
+  std::vector<std::string> names;
+  for (const Component& c : model.components) names.push_back(c.name);
+  fd->AddArray(makeNameTable(fieldname::kComponentNames, names));
+  names.clear();
+  for (const Material& m : model.materials) names.push_back(m.name);
+  fd->AddArray(makeNameTable(fieldname::kMaterialNames, names));
+  grid->SetFieldData(fd);
 }
 
 void checkModel(const ParticleModel& model) {
@@ -128,6 +160,21 @@ void checkModel(const ParticleModel& model) {
 }
 
 }  // namespace
+
+std::vector<std::string> readNameTable(vtkDataArray* table) {
+  std::vector<std::string> names;
+  if (!table) return names;
+  for (vtkIdType r = 0; r < table->GetNumberOfTuples(); ++r) {
+    std::string s;
+    for (int c = 0; c < table->GetNumberOfComponents(); ++c) {
+      const auto byte = static_cast<char>(table->GetComponent(r, c));
+      if (byte == '\0') break;
+      s.push_back(byte);
+    }
+    names.push_back(std::move(s));
+  }
+  return names;
+}
 
 std::vector<char> erodedCells(const ParticleModel& model, const Frame& frame) {
   const std::size_t m = model.numCells();
@@ -160,6 +207,7 @@ vtkSmartPointer<vtkUnstructuredGrid> shellGrid(const ParticleModel& model, const
   }
   addPointFields(grid->GetPointData(), model, frame);
   addCellFields(grid->GetCellData(), model, frame);
+  addFieldData(grid, model, frame);
   return grid;
 }
 
@@ -185,9 +233,10 @@ vtkSmartPointer<vtkUnstructuredGrid> particleGrid(const ParticleModel& model, co
     }
   }
   if (model.area.size() == n)
-    pd->AddArray(makeArray("area", 1, static_cast<vtkIdType>(n), model.area.data()));
-  pd->AddArray(makeIntArray("component_id", component));
-  pd->AddArray(makeArray("thickness", 1, static_cast<vtkIdType>(n), thickness.data()));
+    pd->AddArray(makeArray(fieldname::kArea, 1, static_cast<vtkIdType>(n), model.area.data()));
+  pd->AddArray(makeIntArray(fieldname::kComponentId, component));
+  pd->AddArray(makeArray(fieldname::kThickness, 1, static_cast<vtkIdType>(n), thickness.data()));
+  addFieldData(grid, model, frame);
   return grid;
 }
 
@@ -236,6 +285,7 @@ vtkSmartPointer<vtkUnstructuredGrid> thickShellGrid(const ParticleModel& model,
     grid->InsertNextCell(cnt == 4 ? VTK_HEXAHEDRON : VTK_WEDGE, 2 * cnt, ids);
   }
   addCellFields(grid->GetCellData(), model, frame);
+  addFieldData(grid, model, frame);
   return grid;
 }
 

@@ -3,6 +3,7 @@
 #include <vtkCellData.h>
 #include <vtkCellType.h>
 #include <vtkDataArray.h>
+#include <vtkFieldData.h>
 #include <vtkPointData.h>
 #include <vtkSmartPointer.h>
 #include <vtkUnstructuredGrid.h>
@@ -88,6 +89,50 @@ TEST_F(VtkSeries, PvdListsEveryFrameAndPartAndNoTemporaryIsLeft) {
   for (const std::string& f : summary.files) EXPECT_TRUE(fs::exists(f)) << f;
 }
 
+TEST_F(VtkSeries, EveryFileCarriesItsTimeValueAndTheComponentNames) {
+  const auto rows = parsePvd(options.outDir + "/plate.pvd");
+  ASSERT_EQ(rows.size(), 9u);
+  for (std::size_t r = 0; r < rows.size(); ++r) {
+    auto g = readVtu((fs::path(options.outDir) / rows[r].file).string());
+    vtkDataArray* t = g->GetFieldData()->GetArray("TimeValue");
+    ASSERT_NE(t, nullptr) << rows[r].file;
+    ASSERT_EQ(t->GetNumberOfTuples(), 1) << rows[r].file;
+    EXPECT_EQ(t->GetTuple1(0), frames[r / 3].time) << rows[r].file;
+    EXPECT_EQ(post::readNameTable(g->GetFieldData()->GetArray("component_names")),
+              std::vector<std::string>{"plate"})
+        << rows[r].file;
+    EXPECT_EQ(post::readNameTable(g->GetFieldData()->GetArray("material_names")),
+              std::vector<std::string>{model.materials[0].name})
+        << rows[r].file;
+  }
+}
+
+TEST(VtkOutput, ComponentNameTableRowIsTheComponentId) {
+  ParticleModel m = test::makePlate(5, 3, 1.0, 1.0, 0.01);
+  m.components[0].name = "bottom plating";
+  m.components.push_back({"longitudinal girder", "web", 0.012, 0});
+  m.components.push_back({"kølsvin", "web", 0.012, 0});  // UTF-8, longer in bytes than letters
+  m.cellComponent[3] = 2;
+  m.cellComponent[5] = 1;
+  const Frame f = test::makeFrame(m, 0.0125, 0.01);
+  const std::string path = test::freshDir("names") + "/shell.vtu";
+  post::writeVtu(post::shellGrid(m, f), path);
+  auto g = readVtu(path);
+  vtkDataArray* table = g->GetFieldData()->GetArray("component_names");
+  ASSERT_NE(table, nullptr);
+  EXPECT_EQ(table->GetNumberOfTuples(), 3);
+  const std::vector<std::string> names = post::readNameTable(table);
+  ASSERT_EQ(names.size(), 3u);
+  vtkDataArray* id = g->GetCellData()->GetArray("component_id");
+  ASSERT_NE(id, nullptr);
+  for (vtkIdType c = 0; c < g->GetNumberOfCells(); ++c)
+    EXPECT_EQ(names.at(static_cast<std::size_t>(id->GetTuple1(c))),
+              m.components[m.cellComponent[c]].name)
+        << "cell " << c;
+  EXPECT_EQ(names[2], "kølsvin");
+  EXPECT_EQ(g->GetFieldData()->GetArray("TimeValue")->GetTuple1(0), 0.0125);
+}
+
 TEST_F(VtkSeries, ShellHasDeformedPointsCellTypesAndFields) {
   const auto rows = parsePvd(options.outDir + "/plate.pvd");
   const Frame& f = frames[2];
@@ -107,7 +152,7 @@ TEST_F(VtkSeries, ShellHasDeformedPointsCellTypesAndFields) {
     const Vec3 x = model.position(i);
     for (int d = 0; d < 3; ++d) EXPECT_NEAR(p[d], x[d] + f.displacement[3 * i + d], 1e-14);
   }
-  for (const char* name : {"displacement", "velocity"}) {
+  for (const char* name : {"displacement_m", "velocity_m_s"}) {
     vtkDataArray* a = g->GetPointData()->GetArray(name);
     ASSERT_NE(a, nullptr) << name;
     EXPECT_EQ(a->GetNumberOfComponents(), 3);
@@ -119,8 +164,8 @@ TEST_F(VtkSeries, ShellHasDeformedPointsCellTypesAndFields) {
   const std::pair<const char*, const std::vector<double>*> cellFields[] = {
       {"plastic_strain_mid", &f.plasticStrainMid},
       {"plastic_strain_max", &f.plasticStrainMax},
-      {"mises_mid", &f.misesMid},
-      {"mises_max", &f.misesMax},
+      {"mises_mid_Pa", &f.misesMid},
+      {"mises_max_Pa", &f.misesMax},
       {"thickness_strain", &f.thicknessStrain}};
   for (const auto& [name, values] : cellFields) {
     vtkDataArray* a = g->GetCellData()->GetArray(name);
@@ -128,9 +173,9 @@ TEST_F(VtkSeries, ShellHasDeformedPointsCellTypesAndFields) {
     for (vtkIdType c = 0; c < g->GetNumberOfCells(); ++c)
       EXPECT_DOUBLE_EQ(a->GetTuple1(c), (*values)[c]) << name << " cell " << c;
   }
-  for (const char* name : {"component_id", "material_id", "thickness"})
+  for (const char* name : {"component_id", "material_id", "thickness_m"})
     ASSERT_NE(g->GetCellData()->GetArray(name), nullptr) << name;
-  EXPECT_DOUBLE_EQ(g->GetCellData()->GetArray("thickness")->GetTuple1(7), 0.01);
+  EXPECT_DOUBLE_EQ(g->GetCellData()->GetArray("thickness_m")->GetTuple1(7), 0.01);
   EXPECT_EQ(g->GetCellData()->GetArray("component_id")->GetTuple1(7), 0.0);
 }
 
@@ -140,12 +185,12 @@ TEST_F(VtkSeries, ParticlesAreVertexCells) {
   ASSERT_EQ(g->GetNumberOfPoints(), static_cast<vtkIdType>(model.numParticles()));
   ASSERT_EQ(g->GetNumberOfCells(), static_cast<vtkIdType>(model.numParticles()));
   for (vtkIdType c = 0; c < g->GetNumberOfCells(); ++c) ASSERT_EQ(g->GetCellType(c), VTK_VERTEX);
-  for (const char* name :
-       {"displacement", "velocity", "plastic_strain_max", "area", "component_id", "thickness"})
+  for (const char* name : {"displacement_m", "velocity_m_s", "plastic_strain_max", "area_m2",
+                           "component_id", "thickness_m"})
     EXPECT_NE(g->GetPointData()->GetArray(name), nullptr) << name;
   double area = 0.0;
   for (vtkIdType i = 0; i < g->GetNumberOfPoints(); ++i)
-    area += g->GetPointData()->GetArray("area")->GetTuple1(i);
+    area += g->GetPointData()->GetArray("area_m2")->GetTuple1(i);
   EXPECT_NEAR(area, 2.0, 1e-12);  // Σ A_I = plate area
 }
 
@@ -164,7 +209,7 @@ TEST_F(VtkSeries, ThickShellSpansTheThicknessAlongTheFibers) {
     EXPECT_NEAR(hi[2] - lo[2], 0.01, 1e-14);  // fibers +z, h = 0.01 m
     EXPECT_NEAR(0.5 * (hi[2] + lo[2]), f.displacement[3 * i + 2], 1e-14);
   }
-  EXPECT_NE(g->GetCellData()->GetArray("mises_max"), nullptr);
+  EXPECT_NE(g->GetCellData()->GetArray("mises_max_Pa"), nullptr);
 }
 
 TEST(VtkOutput, WrongFieldLengthIsAnError) {

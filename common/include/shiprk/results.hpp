@@ -65,6 +65,10 @@ struct RunInfo {
   long restartedFrom = 0;  ///< the checkpoint's step when the run continued one; 0 if none
 };
 
+/// XDMF cell type codes of /model/cells/xdmf_mixed.
+inline constexpr int kXdmfTriangle = 4;
+inline constexpr int kXdmfQuadrilateral = 5;
+
 /// Writes a results file: to PATH.tmp while the run goes, renamed to PATH by close().
 /// A run that dies leaves no PATH (or the old one).
 class ResultsWriter {
@@ -93,6 +97,12 @@ class ResultsReader {
   const RunInfo& info() const;
   std::size_t numFrames() const;
   std::vector<double> frameTimes() const;
+  /// The HDF5 path of frame i's group, e.g. "/frames/000003".
+  std::string frameGroup(std::size_t i) const;
+  /// Names of the datasets frame i holds (a subset of the fields of docs/file-formats.md).
+  std::vector<std::string> frameDatasets(std::size_t i) const;
+  /// Whether /model/cells/xdmf_mixed is there (files of older versions lack it).
+  bool hasXdmfTopology() const;
   /// Reads frame i; its datasets are checked against their checksums as they are read.
   Frame frame(std::size_t i) const;
   /// Reads every frame to check its checksums (the constructor checks the model, histories,

@@ -33,6 +33,9 @@ struct PostOptions {
   /// Also write the shell as solids (hexahedra/wedges between the surfaces X + u ± h/2·fiber),
   /// a third part of the .pvd. Triples the size of the series, so off by default.
   bool writeThickShell = false;
+  /// Also write STEM.xdmf, an XDMF 3 index of the results file itself (all its frames), for
+  /// ParaView and meshio; only when post-processing a results file.
+  bool writeXdmf = true;
   std::string stem;  ///< prefix of every file written; empty = results file stem
 };
 
