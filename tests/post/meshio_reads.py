@@ -7,6 +7,7 @@ Usage: meshio_reads.py SHIPRK_BINARY SCENE.yaml
 """
 import math
 import os
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -73,6 +74,7 @@ def main():
         got = np.concatenate([b for b in cell_data["mises_max_Pa"]])
         check(np.array_equal(got, last_mises), "last step's mises_max_Pa")
     print(f"meshio: {len(frames)} frames, {cells} cells, components {names}: ok")
+    shutil.rmtree(out)  # kept when a check fails, to look at
 
 
 if __name__ == "__main__":
