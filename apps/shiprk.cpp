@@ -2,8 +2,10 @@
 // stage library per subcommand, and turns errors into one clear message and a non-zero exit.
 #include <fcntl.h>
 #include <omp.h>
+#include <spawn.h>
 #include <sys/file.h>
 #include <sys/stat.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
@@ -18,6 +20,7 @@
 #include <fstream>
 #include <iostream>
 #include <memory>
+#include <mutex>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
@@ -538,30 +541,84 @@ int cmdInfo(const GlobalOptions& g, const std::string& path, bool asJson) {
   return 0;
 }
 
+/// Runs this shiprk binary with `args`, standard output and error appended to `logPath`;
+/// returns its exit status (128 + n when killed by signal n). Posix_spawn, not fork: the
+/// study's worker threads call it at once.
+int spawnShiprk(const std::vector<std::string>& args, const std::string& logPath) {
+  std::vector<std::string> all = {"/proc/self/exe"};
+  all.insert(all.end(), args.begin(), args.end());
+  std::vector<char*> argv;
+  for (auto& a : all) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_addopen(&fa, 1, logPath.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
+  posix_spawn_file_actions_adddup2(&fa, 1, 2);
+  pid_t pid = 0;
+  const int rc = posix_spawn(&pid, "/proc/self/exe", &fa, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&fa);
+  if (rc != 0)
+    throw shiprk::RunError("cannot start shiprk for a study run: " + std::string(strerror(rc)));
+  int status = 0;
+  while (waitpid(pid, &status, 0) < 0)
+    if (errno != EINTR)
+      throw shiprk::RunError("waiting for a study run: " + std::string(strerror(errno)));
+  if (WIFSIGNALED(status)) return 128 + WTERMSIG(status);
+  return WEXITSTATUS(status);
+}
+
+/// The last "shiprk: error: ..." line of a run's log, without the prefix.
+std::string lastErrorLine(const std::string& logPath) {
+  std::ifstream in(logPath);
+  std::string line, last;
+  const std::string prefix = "shiprk: error: ";
+  while (std::getline(in, line))
+    if (line.rfind(prefix, 0) == 0) last = line.substr(prefix.size());
+  return last;
+}
+
 /// Speed against accuracy: the study logic is in post/src/study.cpp; here only the meshing and
-/// running of each setting is wired in.
+/// running of each case is wired in. Each case is a `shiprk mesh` and a `shiprk run` of its
+/// run-K/scene.yaml in a process of its own: gmsh and the HDF5 library are not thread-safe, a
+/// case that crashes takes only itself down, and the run's own messages name its scene file.
 int cmdStudy(const GlobalOptions& g, shiprk::StudyOptions opt, const std::string& tolerance) {
   checkInputFile(opt.scenePath, "a scene file (YAML)");
   lockOutputFolder(g.outDir);
   opt.outDir = g.outDir;
   opt.tolerancePct = shiprk::parseTolerancePct(tolerance);
+  opt.threads = threadsOf(g);
   if (!g.quiet) opt.say = [](const std::string& line) { std::cout << line << std::endl; };
-  const auto runner = [&](const shiprk::Scene& scene, const std::string& runDir) {
-    shiprk::MeshReport mesh;
-    const auto model = shiprk::buildModel(scene, &mesh);
-    shiprk::RunOptions ro;
-    ro.resultsPath = (fs::path(runDir) / "results.h5").string();
-    ro.threads = threadsOf(g);
-    ro.quiet = !g.verbose;
-    ro.verbose = g.verbose;
-    const auto info = shiprk::runAnalysis(scene, model, ro);
+  std::mutex hdf5;
+  const auto runner = [&](const shiprk::Scene&, const std::string& runDir, int threads) {
+    const std::string scene = (fs::path(runDir) / "scene.yaml").string();
+    const std::string log = (fs::path(runDir) / "study-run.log").string();
+    std::error_code ec;
+    fs::remove(log, ec);
+    const std::vector<std::string> common = {"-o", runDir, "-j", std::to_string(threads), "-q"};
+    auto step = [&](const std::string& command) {
+      std::vector<std::string> args = {command, scene};
+      args.insert(args.end(), common.begin(), common.end());
+      const int status = spawnShiprk(args, log);
+      if (status == 0) return;
+      std::string why = lastErrorLine(log);
+      if (why.empty()) why = "no message (see " + log + ")";
+      throw shiprk::RunError("shiprk " + command + " exit status " + std::to_string(status) + ": " +
+                             why);
+    };
+    const auto t0 = std::chrono::steady_clock::now();
+    step("mesh");
+    const double meshSeconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    step("run");
     shiprk::StudyPoint p;
-    p.particles = long(model.numParticles());
-    p.stressPoints = long(model.numCells());
-    p.steps = info.steps;
-    p.wallSeconds = info.wallSeconds;
-    p.meshSeconds = mesh.seconds;
-    p.resultsPath = ro.resultsPath;
+    p.resultsPath = (fs::path(runDir) / "results.h5").string();
+    std::lock_guard<std::mutex> lock(hdf5);
+    shiprk::ResultsReader reader(p.resultsPath);
+    p.particles = long(reader.model().numParticles());
+    p.stressPoints = long(reader.model().numCells());
+    p.steps = reader.info().steps;
+    p.wallSeconds = reader.info().wallSeconds;
+    p.meshSeconds = meshSeconds;
     return p;
   };
   const auto report = shiprk::runStudy(opt, runner);
@@ -569,7 +626,7 @@ int cmdStudy(const GlobalOptions& g, shiprk::StudyOptions opt, const std::string
   std::cout << report.table;
   say(g, "table: " + report.csvPath);
   if (!report.pngPath.empty()) say(g, "picture: " + report.pngPath);
-  return 0;
+  return report.failed > 0 ? kExitRunFailed : 0;
 }
 
 /// `example-scene -o FILE|DIR`: the scene into FILE, or DIR/example-scene.yaml; never over an
@@ -726,11 +783,27 @@ int main(int argc, char** argv) {
   auto* study =
       app.add_subcommand("study", "speed against accuracy: sweep a scene key, run, compare");
   study->add_option("SCENE", studyOpt.scenePath, "scene file (YAML)")->required();
-  study->add_option("--key", studyOpt.key, "dotted scene key to sweep")->capture_default_str();
+  std::vector<std::string> studyValues;
   study
-      ->add_option("--values", studyOpt.values,
-                   "settings, coarse to fine (default: the scene's spacing x 2, 1.5, 1, 0.75)")
-      ->delimiter(',');
+      ->add_option("--key", studyOpt.keys,
+                   "scene path to sweep, e.g. resolution.spacing, loads[0].charge_mass, "
+                   "geometry.NAME.thickness; repeat with --values for a grid (default: "
+                   "resolution.spacing)")
+      ->expected(1)
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+  study
+      ->add_option("--values", studyValues,
+                   "the key's settings, comma-separated, coarse to fine; one --values after each "
+                   "--key (default: the scene's spacing x 2, 1.5, 1, 0.75)")
+      ->expected(1)
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+  study->add_option("--cases", studyOpt.casesCsv,
+                    "CSV of cases instead of --key/--values: a header of keys, one case a row");
+  study->add_option("-J,--jobs", studyOpt.jobs, "cases run at once, sharing the -j threads")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  study->add_flag("--resume", studyOpt.resume,
+                  "keep the cases that finished before with the same scene text, run the rest");
   study->add_option(
       "--output", studyOpt.outputs,
       "what to compare: GAUGE:peak, GAUGE:final, energy, damage, holes, plastic (comma-separated; "
@@ -788,8 +861,18 @@ int main(int argc, char** argv) {
     if (*run) return cmdRun(g, scenePath, modelPath, checkOnly, restart);
     if (*post) return cmdPost(g, resultsPath, postOpt, postJson);
     if (*info) return cmdInfo(g, infoPath, infoJson);
-    if (*study) return cmdStudy(g, studyOpt, studyTolerance);
+    if (*study) {
+      for (const auto& list : studyValues) {
+        std::vector<std::string> v;
+        std::stringstream in(list);
+        for (std::string item; std::getline(in, item, ',');) v.push_back(item);
+        studyOpt.values.push_back(v);
+      }
+      return cmdStudy(g, studyOpt, studyTolerance);
+    }
   } catch (const UsageError& e) {
+    return fail(kExitUsage, e.what());
+  } catch (const shiprk::StudyKeyError& e) {
     return fail(kExitUsage, e.what());
   } catch (const FolderBusy& e) {
     return fail(kExitBusy, e.what());

@@ -1056,6 +1056,10 @@ Region Parser::parseRegion(const MapView& m) const {
                  "), expected [xmin, ymin, zmin, xmax, ymax, zmax] in m");
     r.box = std::array<double, 6>{b[0], b[1], b[2], b[3], b[4], b[5]};
   }
+  if (const Entry* e = m.find("nearest")) {
+    const auto p = numbers(e->value, e->line, m.keyPath("nearest"), 3, "m");
+    r.nearest = std::array<double, 3>{p[0], p[1], p[2]};
+  }
   return r;
 }
 
@@ -1198,7 +1202,7 @@ void Parser::parseBoundaries(const Entry& section) {
              "unknown boundary condition '" + type + "', " +
                  didYouMean(type, typeNames(boundaryTypes())) +
                  "expected one of: " + join(typeNames(boundaryTypes())));
-      std::vector<std::string> allowed = {"type", "set", "components", "box"};
+      std::vector<std::string> allowed = {"type", "set", "components", "box", "nearest"};
       for (const auto& k : t->keys) allowed.push_back(k.name);
       if (type == "fix") allowed.push_back("dofs");
       if (t->curve) allowed.push_back("curve");
@@ -1210,7 +1214,7 @@ void Parser::parseBoundaries(const Entry& section) {
       if (b.region.empty())
         fail(m.line, path,
              "the condition names no region (it would hold every particle), expected at least one "
-             "of set, components, box");
+             "of set, components, box, nearest");
       if (type == "symmetry") b.normal = direction(*m.find("normal"), m);
       // Only simply_supported admits the key (boundaryTypes()).
       if (const Entry* e = m.find("edge_direction")) b.edgeDirection = direction(*e, m);

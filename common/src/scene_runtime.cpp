@@ -139,6 +139,20 @@ std::vector<char> Region::particleMask(const ParticleModel& model) const {
   if (box)
     for (std::size_t i = 0; i < n; ++i)
       mask[i] = mask[i] && inBox(*box, model.x[i], model.y[i], model.z[i]);
+  if (nearest) {
+    // Ties (a point midway between particles) go to the lower index: deterministic.
+    std::size_t best = n;
+    double bestD2 = 0.0;
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!mask[i]) continue;
+      const double dx = model.x[i] - (*nearest)[0], dy = model.y[i] - (*nearest)[1],
+                   dz = model.z[i] - (*nearest)[2];
+      const double d2 = dx * dx + dy * dy + dz * dz;
+      if (best == n || d2 < bestD2) best = i, bestD2 = d2;
+    }
+    std::fill(mask.begin(), mask.end(), 0);
+    if (best < n) mask[best] = 1;
+  }
   return mask;
 }
 

@@ -4,12 +4,16 @@
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
 #include <limits>
+#include <mutex>
 #include <sstream>
+#include <thread>
 
 #include "post_internal.hpp"
 #include "shiprk/error.hpp"
@@ -45,7 +49,11 @@ bool isSpacingKey(const std::string& key) { return key.ends_with("spacing"); }
 
 /// Unit suffix of the swept key's CSV column.
 std::string keyUnit(const std::string& key) {
-  if (isSpacingKey(key)) return "_m";
+  const std::string leaf = key.substr(key.rfind('.') == std::string::npos ? 0 : key.rfind('.') + 1);
+  if (isSpacingKey(key) || leaf.ends_with("thickness") || leaf.starts_with("charge_position") ||
+      leaf.starts_with("position") || leaf.starts_with("origin"))
+    return "_m";
+  if (leaf == "charge_mass") return "_kg";
   if (key.ends_with("time") || key.ends_with("time_step") || key.ends_with("interval")) return "_s";
   return "";
 }
@@ -84,8 +92,9 @@ double interpolate(const std::vector<double>& t, const std::vector<double>& v, d
   return v[j - 1] + w * (v[j] - v[j - 1]);
 }
 
-void drawPicture(const StudyReport& report, const std::string& key, int width, int height,
-                 const std::string& path) {
+std::string caseLabel(const std::vector<std::string>& keys, const std::vector<std::string>& v);
+
+void drawPicture(const StudyReport& report, int width, int height, const std::string& path) {
   std::vector<post::Curve> curves;
   std::vector<double> cost, error;
   std::vector<std::size_t> drawn;
@@ -93,7 +102,7 @@ void drawPicture(const StudyReport& report, const std::string& key, int width, i
     const auto& p = report.points[i];
     if (!(std::isfinite(p.maxErrorPct) && p.maxErrorPct > 0.0 && p.wallSeconds > 0.0)) continue;
     post::Curve c;
-    c.name = key + " " + number(p.value, 4) + (p.pareto ? " *" : "");
+    c.name = caseLabel(report.keys, p.values) + (p.pareto ? " *" : "");
     c.t = {p.wallSeconds};
     c.v = {p.maxErrorPct};
     c.markers = true;
@@ -121,41 +130,144 @@ void drawPicture(const StudyReport& report, const std::string& key, int width, i
 
 }  // namespace
 
-std::string overrideSceneKey(const std::string& yamlText, const std::string& dottedKey,
-                             const std::string& value) {
+namespace {
+
+struct PathStep {
+  std::string text;
+  bool index = false;  ///< written [i] or a bare number
+};
+
+std::vector<PathStep> parseKeyPath(const std::string& key) {
+  const std::string expected =
+      "--key '" + key +
+      "': expected a scene path like resolution.spacing, loads[0].charge_mass, "
+      "loads[0].charge_position[2] or geometry.NAME.thickness";
+  std::vector<PathStep> steps;
+  for (const auto& part : split(key, '.')) {
+    if (part.empty()) throw StudyKeyError(expected);
+    const auto open = part.find('[');
+    const std::string head = part.substr(0, open);
+    if (!head.empty()) {
+      const bool digits = std::all_of(head.begin(), head.end(), ::isdigit);
+      steps.push_back({head, digits});
+    } else if (open != 0) {
+      throw StudyKeyError(expected);
+    }
+    for (std::size_t at = open; at != std::string::npos;) {
+      const auto close = part.find(']', at);
+      const std::string idx = close == std::string::npos ? "" : part.substr(at + 1, close - at - 1);
+      if (idx.empty() || !std::all_of(idx.begin(), idx.end(), ::isdigit))
+        throw StudyKeyError(expected);
+      steps.push_back({idx, true});
+      at = close + 1 < part.size() ? close + 1 : std::string::npos;
+      if (at != std::string::npos && part[at] != '[') throw StudyKeyError(expected);
+    }
+  }
+  if (steps.empty()) throw StudyKeyError(expected);
+  return steps;
+}
+
+/// What a map or list holds, for "what exists there".
+std::string whatIsThere(const YAML::Node& n) {
+  std::string s;
+  if (n.IsMap()) {
+    for (const auto& kv : n) s += (s.empty() ? "" : ", ") + kv.first.as<std::string>();
+    return "the keys " + (s.empty() ? std::string("(none)") : s);
+  }
+  if (n.IsSequence()) {
+    for (std::size_t i = 0; i < n.size(); ++i)
+      if (n[i].IsMap() && n[i]["name"] && n[i]["name"].IsScalar())
+        s += (s.empty() ? "" : ", ") + n[i]["name"].as<std::string>();
+    return std::to_string(n.size()) + " items, [0] to [" + std::to_string(n.size()) + " - 1]" +
+           (s.empty() ? std::string() : ", named " + s);
+  }
+  return "a single value";
+}
+
+}  // namespace
+
+std::string overrideSceneKey(const std::string& yamlText, const std::string& key,
+                             const std::string& value, bool* created) {
   YAML::Node root;
   try {
     root = YAML::Load(yamlText);
   } catch (const YAML::Exception& e) {
-    throw Error("scene text: not YAML (" + std::string(e.what()) + "), cannot set " + dottedKey);
+    throw Error("scene text: not YAML (" + std::string(e.what()) + "), cannot set " + key);
   }
-  const auto path = split(dottedKey, '.');
-  if (dottedKey.empty() ||
-      std::any_of(path.begin(), path.end(), [](const std::string& s) { return s.empty(); }))
-    throw Error("--key '" + dottedKey + "': expected a dotted key path like resolution.spacing");
-  if (!root.IsMap()) throw Error("scene text: expected a map at the top, cannot set " + dottedKey);
+  const auto steps = parseKeyPath(key);
+  if (!root.IsMap()) throw Error("scene text: expected a map at the top, cannot set " + key);
+  if (created) *created = false;
   YAML::Node node = root;  // reset(), not '=': assigning a yaml-cpp node overwrites its content
   std::string walked;
-  for (std::size_t i = 0; i + 1 < path.size(); ++i) {
-    walked += (walked.empty() ? "" : ".") + path[i];
-    YAML::Node next = node[path[i]];
-    if (!next.IsDefined() || next.IsNull()) {
-      next = YAML::Node(YAML::NodeType::Map);
-      node[path[i]] = next;
-      next.reset(node[path[i]]);
-    } else if (!next.IsMap()) {
-      throw Error("scene key " + walked + ": is not a map, cannot set " + dottedKey + " under it");
+  auto refuse = [&](const std::string& what) {
+    throw StudyKeyError("--key " + key + ": " + (walked.empty() ? "the scene" : walked) + " " +
+                        what + "; it holds " + whatIsThere(node));
+  };
+  for (std::size_t i = 0; i < steps.size(); ++i) {
+    const PathStep& st = steps[i];
+    const bool last = i + 1 == steps.size();
+    YAML::Node next;
+    std::string here;
+    if (node.IsSequence()) {
+      if (st.index) {
+        const std::size_t k = std::stoul(st.text);
+        if (k >= node.size()) refuse("has no item [" + st.text + "]");
+        next.reset(node[k]);
+      } else {
+        bool found = false;
+        for (std::size_t k = 0; k < node.size() && !found; ++k)
+          if (node[k].IsMap() && node[k]["name"] && node[k]["name"].IsScalar() &&
+              node[k]["name"].as<std::string>() == st.text) {
+            next.reset(node[k]);
+            found = true;
+          }
+        if (!found) refuse("has no entry named '" + st.text + "'");
+      }
+      here = walked + (st.index ? "[" + st.text + "]" : "." + st.text);
+    } else if (node.IsMap()) {
+      if (st.index && !node[st.text]) refuse("is a map, not a list: no item [" + st.text + "]");
+      here = walked + (walked.empty() ? "" : ".") + st.text;
+      if (last) {
+        const YAML::Node leaf = node[st.text];
+        if (leaf && (leaf.IsMap() || leaf.IsSequence())) {
+          walked = here;
+          node.reset(leaf);
+          refuse("holds a " + std::string(leaf.IsMap() ? "map" : "list") +
+                 ", expected a single value to replace");
+        }
+        if (!leaf && created) *created = true;
+        node[st.text] = value;
+        break;
+      }
+      YAML::Node child = node[st.text];
+      if (!child || child.IsNull()) {
+        if (steps[i + 1].index) refuse("has no list '" + st.text + "'");
+        node[st.text] = YAML::Node(YAML::NodeType::Map);
+        if (created) *created = true;
+      }
+      next.reset(node[st.text]);
+    } else {
+      refuse("is a single value, cannot set " + key + " under it");
     }
+    if (last) {  // a list item
+      if (next.IsMap() || next.IsSequence()) {
+        walked = here;
+        node.reset(next);
+        refuse("holds a " + std::string(next.IsMap() ? "map" : "list") +
+               ", expected a single value to replace");
+      }
+      if (st.index)
+        node[std::stoul(st.text)] = value;
+      else
+        next = value;
+      break;
+    }
+    walked = here;
     node.reset(next);
   }
-  const YAML::Node leaf = node[path.back()];
-  if (leaf.IsDefined() && (leaf.IsMap() || leaf.IsSequence()))
-    throw Error("scene key " + dottedKey + ": holds a " + (leaf.IsMap() ? "map" : "list") +
-                ", expected a single value to replace");
-  node[path.back()] = value;
   YAML::Emitter out;
   out << root;
-  if (!out.good()) throw Error("scene text: cannot write it back after setting " + dottedKey);
+  if (!out.good()) throw Error("scene text: cannot write it back after setting " + key);
   return std::string(out.c_str()) + "\n";
 }
 
@@ -301,37 +413,201 @@ double parseTolerancePct(const std::string& text) {
   return v;
 }
 
-void writeStudyCsv(const StudyReport& report, const std::string& key, const std::string& path) {
+namespace {
+
+/// A CSV cell: quoted when it holds a comma or a quote; newlines become "; ".
+std::string csvCell(std::string text) {
+  for (std::size_t at; (at = text.find('\n')) != std::string::npos;) text.replace(at, 1, "; ");
+  if (text.find_first_of(",\"") == std::string::npos) return text;
+  std::string q = "\"";
+  for (char c : text) q += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return q + "\"";
+}
+
+double numberOr(const std::string& text, double fallback) {
+  std::size_t used = 0;
+  try {
+    const double v = std::stod(text, &used);
+    if (used == text.size()) return v;
+  } catch (const std::exception&) {
+  }
+  return fallback;
+}
+
+/// The last part of a key, for the table's column head: loads[0].charge_position[2] ->
+/// charge_position[2].
+std::string shortKey(const std::string& key) {
+  const auto dot = key.rfind('.');
+  return dot == std::string::npos ? key : key.substr(dot + 1);
+}
+
+std::string caseLabel(const std::vector<std::string>& keys, const std::vector<std::string>& v) {
+  std::string s;
+  for (std::size_t k = 0; k < keys.size(); ++k)
+    s += (s.empty() ? "" : ", ") + shortKey(keys[k]) + " " + v[k];
+  return s;
+}
+
+/// FNV-1a of a scene text: a finished run is kept by --resume only for the same text.
+std::string textHash(const std::string& text) {
+  std::uint64_t h = 1469598103934665603ull;
+  for (unsigned char c : text) h = (h ^ c) * 1099511628211ull;
+  std::ostringstream s;
+  s << std::hex << std::setw(16) << std::setfill('0') << h;
+  return s.str();
+}
+
+/// run-K/case.txt: written (atomically) when a run has finished, read back by --resume.
+void writeCaseRecord(const std::string& path, const std::string& hash, const StudyPoint& p) {
   post::writeFileAtomically(path, [&](std::ostream& out) {
-    out << post::fileSafe(key) << keyUnit(key) << ",particles,stress_points,steps,wall_s,mesh_s";
+    out << std::setprecision(17) << "scene_hash " << hash << "\nstatus " << p.status
+        << "\nparticles " << p.particles << "\nstress_points " << p.stressPoints << "\nsteps "
+        << p.steps << "\nwall_s " << p.wallSeconds << "\nmesh_s " << p.meshSeconds << "\n";
+  });
+}
+
+std::optional<StudyPoint> readCaseRecord(const std::string& path, const std::string& hash) {
+  std::ifstream in(path);
+  if (!in) return std::nullopt;
+  std::string name, status, h;
+  StudyPoint p;
+  while (in >> name) {
+    if (name == "scene_hash")
+      in >> h;
+    else if (name == "status")
+      in >> status;
+    else if (name == "particles")
+      in >> p.particles;
+    else if (name == "stress_points")
+      in >> p.stressPoints;
+    else if (name == "steps")
+      in >> p.steps;
+    else if (name == "wall_s")
+      in >> p.wallSeconds;
+    else if (name == "mesh_s")
+      in >> p.meshSeconds;
+  }
+  if (h != hash || status != "ok") return std::nullopt;
+  return p;
+}
+
+}  // namespace
+
+void writeStudyCsv(const StudyReport& report, const std::string& path) {
+  post::writeFileAtomically(path, [&](std::ostream& out) {
+    for (const auto& key : report.keys) out << post::fileSafe(key) << keyUnit(key) << ",";
+    out << "particles,stress_points,steps,wall_s,mesh_s";
     for (const auto& o : report.outputs) {
       const std::string stem = columnStem(o);
       out << "," << stem << outputUnit(o);
       if (o.kind == "peak") out << "," << stem << "_time_s";
       out << "," << stem << "_error_pct";
     }
-    out << ",max_error_pct,pareto,recommended\n";
+    out << ",max_error_pct,pareto,recommended,status,message\n";
     out << std::setprecision(10);
     for (std::size_t i = 0; i < report.points.size(); ++i) {
       const auto& p = report.points[i];
-      out << p.value << "," << p.particles << "," << p.stressPoints << "," << p.steps << ","
-          << p.wallSeconds << "," << p.meshSeconds;
+      for (std::size_t k = 0; k < report.keys.size(); ++k)
+        out << csvCell(k < p.values.size() ? p.values[k]
+                       : k == 0            ? number(p.value, 10)
+                                           : std::string())
+            << ",";
+      out << p.particles << "," << p.stressPoints << "," << p.steps << "," << p.wallSeconds << ","
+          << p.meshSeconds;
       for (std::size_t k = 0; k < report.outputs.size(); ++k) {
-        out << "," << p.measured[k];
-        if (report.outputs[k].kind == "peak") out << "," << p.peakTime[k];
+        const double m = k < p.measured.size() ? p.measured[k] : kNaN;
         out << ",";
-        if (std::isfinite(p.errorPct[k])) out << p.errorPct[k];
+        if (std::isfinite(m)) out << m;
+        if (report.outputs[k].kind == "peak") {
+          out << ",";
+          if (k < p.peakTime.size() && std::isfinite(p.peakTime[k])) out << p.peakTime[k];
+        }
+        out << ",";
+        if (k < p.errorPct.size() && std::isfinite(p.errorPct[k])) out << p.errorPct[k];
       }
       out << ",";
       if (std::isfinite(p.maxErrorPct)) out << p.maxErrorPct;
       out << "," << int(p.pareto) << "," << int(report.recommended && *report.recommended == i)
-          << "\n";
+          << "," << p.status << "," << csvCell(p.message) << "\n";
     }
   });
 }
 
+std::vector<std::vector<std::string>> studyCases(const StudyOptions& opt,
+                                                 std::vector<std::string>& keys,
+                                                 double sceneSpacing) {
+  std::vector<std::vector<std::string>> cases;
+  if (!opt.casesCsv.empty()) {
+    if (!opt.keys.empty() || !opt.values.empty())
+      throw StudyKeyError("--cases " + opt.casesCsv +
+                          ": give the keys and values either in the CSV or as --key/--values, "
+                          "not both");
+    std::ifstream in(opt.casesCsv);
+    if (!in) throw Error(opt.casesCsv + ": cannot open the cases file");
+    std::string line;
+    int lineNo = 0;
+    while (std::getline(in, line)) {
+      ++lineNo;
+      if (!line.empty() && line.back() == '\r') line.pop_back();
+      if (line.find_first_not_of(" \t") == std::string::npos || line[0] == '#') continue;
+      const auto cells = split(line, ',');
+      if (keys.empty()) {
+        keys = cells;
+        for (const auto& k : keys)
+          if (k.empty())
+            throw Error(opt.casesCsv, lineNo, "header",
+                        "an empty key, expected scene paths such as resolution.spacing");
+        continue;
+      }
+      if (cells.size() != keys.size() ||
+          std::any_of(cells.begin(), cells.end(), [](const std::string& c) { return c.empty(); }))
+        throw Error(opt.casesCsv, lineNo, "",
+                    "" + std::to_string(cells.size()) + " values, expected one for each of the " +
+                        std::to_string(keys.size()) + " keys of the header");
+      cases.push_back(cells);
+    }
+    if (keys.empty()) throw Error(opt.casesCsv + ": empty, expected a header of keys and cases");
+    if (cases.empty()) throw Error(opt.casesCsv + ": a header and no case, expected case rows");
+    return cases;
+  }
+  keys = opt.keys;
+  std::vector<std::vector<std::string>> values = opt.values;
+  if (keys.empty()) keys = {"resolution.spacing"};
+  if (values.size() > keys.size())
+    throw StudyKeyError("--values: " + std::to_string(values.size()) + " lists for " +
+                        std::to_string(keys.size()) +
+                        " keys, expected one --values after each --key");
+  values.resize(keys.size());
+  for (std::size_t k = 0; k < keys.size(); ++k) {
+    for (std::size_t j = 0; j < k; ++j)
+      if (keys[j] == keys[k]) throw StudyKeyError("--key " + keys[k] + ": given twice");
+    if (values[k].empty()) {
+      if (keys[k] != "resolution.spacing")
+        throw StudyKeyError("--values: required for --key " + keys[k] +
+                            " (only resolution.spacing has a default sweep)");
+      for (double f : {2.0, 1.5, 1.0, 0.75}) values[k].push_back(number(sceneSpacing * f, 12));
+    }
+    for (const auto& v : values[k])
+      if (v.empty()) throw StudyKeyError("--values for " + keys[k] + ": an empty value");
+  }
+  cases.push_back({});
+  for (const auto& list : values) {
+    std::vector<std::vector<std::string>> grown;
+    for (const auto& c : cases)
+      for (const auto& v : list) {
+        grown.push_back(c);
+        grown.back().push_back(v);
+      }
+    cases = std::move(grown);
+  }
+  if (cases.size() < 2) throw StudyKeyError("--values: give at least two settings to compare");
+  return cases;
+}
+
 StudyReport runStudy(const StudyOptions& opt, const StudyRunner& runner) {
+  std::mutex sayMutex;
   auto say = [&](const std::string& line) {
+    std::lock_guard<std::mutex> lock(sayMutex);
     if (opt.say) opt.say(line);
   };
   std::ifstream in(opt.scenePath);
@@ -357,63 +633,140 @@ StudyReport runStudy(const StudyOptions& opt, const StudyRunner& runner) {
       throw Error(opt.scenePath + ": --output names gauge '" + o.gauge +
                   "', which the scene does not have (output.gauges)");
 
-  std::vector<double> values = opt.values;
-  if (values.empty()) {
-    if (opt.key != "resolution.spacing")
-      throw Error("--values: required when the key is not resolution.spacing (" + opt.key + ")");
-    for (double f : {2.0, 1.5, 1.0, 0.75}) values.push_back(base.resolution.spacing * f);
-  }
-  if (values.size() < 2) throw Error("--values: give at least two settings to compare");
+  const auto cases = studyCases(opt, report.keys, base.resolution.spacing);
+  const auto& keys = report.keys;
+  const std::size_t n = cases.size();
+  auto runDirOf = [&](std::size_t i) {
+    return (fs::path(opt.outDir) / ("run-" + std::to_string(i + 1))).string();
+  };
 
-  // Every setting is edited and validated before the first run, so that a bad value fails now
-  // rather than after an hour of runs.
-  std::vector<std::string> edited(values.size());
-  std::vector<Scene> scenes(values.size());
-  for (std::size_t i = 0; i < values.size(); ++i) {
-    const std::string valueText = number(values[i], 12);
-    edited[i] = overrideSceneKey(text, opt.key, valueText);
+  // Every case is edited and validated before the first run, so that a key the scene does not
+  // have fails now rather than after an hour of runs. A value the scene refuses is a failed
+  // case; the scene is parsed under the run's own scene.yaml, to which its line numbers refer.
+  std::vector<std::string> edited(n);
+  std::vector<Scene> scenes(n);
+  std::vector<StudyPoint> pts(n);
+  std::string firstRefusal;
+  for (std::size_t i = 0; i < n; ++i) {
+    StudyPoint& p = pts[i];
+    p.values = cases[i];
+    p.value = numberOr(cases[i][0], kNaN);
+    p.resultsPath = (fs::path(runDirOf(i)) / "results.h5").string();
+    const std::string scenePath = (fs::path(runDirOf(i)) / "scene.yaml").string();
+    edited[i] = text;
+    std::vector<bool> created(keys.size(), false);
+    for (std::size_t k = 0; k < keys.size(); ++k) {
+      bool c = false;
+      edited[i] = overrideSceneKey(edited[i], keys[k], cases[i][k], &c);
+      created[k] = c;
+    }
     try {
-      scenes[i] = parseSceneText(edited[i], opt.scenePath);
+      scenes[i] = parseSceneText(edited[i], scenePath);
     } catch (const Error& e) {
-      throw Error(opt.key + " = " + valueText + ": the scene does not validate:\n" + e.what());
+      // A key that was not in the scene and that the scene refuses is a mistyped key.
+      for (std::size_t k = 0; k < keys.size(); ++k)
+        if (created[k] && std::string(e.what()).find(shortKey(keys[k])) != std::string::npos)
+          throw StudyKeyError("--key " + keys[k] + ": not in the scene " + opt.scenePath +
+                              ", and the scene refuses it: " + e.what());
+      p.status = "failed";
+      p.message = std::string("the scene does not validate: ") + e.what();
+      if (firstRefusal.empty()) firstRefusal = caseLabel(keys, cases[i]) + ": " + e.what();
+      continue;
     }
     for (const auto& w : scenes[i].warnings)
       if (std::find(report.warnings.begin(), report.warnings.end(), w) == report.warnings.end())
         report.warnings.push_back(w);
   }
-  fs::create_directories(opt.outDir);
-  for (std::size_t i = 0; i < values.size(); ++i) {
-    const std::string valueText = number(values[i], 12);
-    const std::string runDir = (fs::path(opt.outDir) / ("run-" + std::to_string(i + 1))).string();
-    fs::create_directories(runDir);
-    {
-      std::ofstream copy(fs::path(runDir) / "scene.yaml");
-      copy << edited[i];
-    }
-    say("study: run " + std::to_string(i + 1) + "/" + std::to_string(values.size()) + ", " +
-        opt.key + " = " + valueText);
-    StudyPoint p;
-    try {
-      p = runner(scenes[i], runDir);
-    } catch (const Error& e) {  // line numbers refer to the edited scene, not the user's file
-      throw Error("study run " + std::to_string(i + 1) + ", " + opt.key + " = " + valueText +
-                  " (edited scene " + (fs::path(runDir) / "scene.yaml").string() +
-                  ", to which line numbers refer): " + e.what());
-    }
-    p.value = values[i];
-    if (p.resultsPath.empty()) p.resultsPath = (fs::path(runDir) / "results.h5").string();
-    measureOutputs(p.resultsPath, report.outputs, p);
-    say("study:   " + std::to_string(p.particles) + " particles, " + std::to_string(p.steps) +
-        " steps, " + number(p.wallSeconds, 4) + " s");
-    report.points.push_back(std::move(p));
-  }
-  auto& pts = report.points;
+  if (std::all_of(pts.begin(), pts.end(), [](const StudyPoint& p) { return p.status != "ok"; }))
+    throw Error("every case of the study is refused by the scene; the first: " + firstRefusal);
 
-  // The reference: the finest spacing, or for other keys the last value (listed coarse to fine).
-  std::size_t finest = pts.size() - 1;
-  if (isSpacingKey(opt.key))
-    for (std::size_t i = 0; i < pts.size(); ++i)
-      if (pts[i].value < pts[finest].value) finest = i;
+  fs::create_directories(opt.outDir);
+  const int jobs = std::max(1, std::min<int>(opt.jobs, int(n)));
+  const int threadsEach = std::max(1, opt.threads / jobs);
+  std::atomic<std::size_t> next{0};
+  auto work = [&]() {
+    for (std::size_t i; (i = next++) < n;) {
+      StudyPoint& p = pts[i];
+      if (p.status != "ok") continue;
+      const std::string runDir = runDirOf(i);
+      const std::string hash = textHash(edited[i]);
+      const std::string record = (fs::path(runDir) / "case.txt").string();
+      const std::string label = "run " + std::to_string(i + 1) + "/" + std::to_string(n) + ", " +
+                                caseLabel(keys, cases[i]);
+      if (opt.resume && fs::exists(p.resultsPath))
+        if (auto done = readCaseRecord(record, hash)) {
+          done->values = p.values;
+          done->value = p.value;
+          done->resultsPath = p.resultsPath;
+          done->resumed = true;
+          p = *done;
+          say("study: " + label + ": finished before, kept (--resume)");
+          continue;
+        }
+      try {
+        fs::create_directories(runDir);
+        std::error_code ec;
+        fs::remove(record, ec);  // a rerun case is unfinished until it has finished again
+        post::writeFileAtomically((fs::path(runDir) / "scene.yaml").string(),
+                                  [&](std::ostream& out) { out << edited[i]; });
+        say("study: " + label);
+        StudyPoint got = runner(scenes[i], runDir, threadsEach);
+        got.values = p.values;
+        got.value = p.value;
+        if (got.resultsPath.empty()) got.resultsPath = p.resultsPath;
+        p = got;
+        writeCaseRecord(record, hash, p);
+        say("study:   " + label + ": " + std::to_string(p.particles) + " particles, " +
+            std::to_string(p.steps) + " steps, " + number(p.wallSeconds, 4) + " s");
+      } catch (const std::exception& e) {
+        p.status = "failed";
+        p.message = e.what();
+        say("study:   " + label + ": failed: " + p.message);
+      }
+    }
+  };
+  if (jobs == 1) {
+    work();
+  } else {
+    std::vector<std::thread> pool;
+    for (int j = 0; j < jobs; ++j) pool.emplace_back(work);
+    for (auto& t : pool) t.join();
+  }
+  // Measured here, one case after the other: the HDF5 library may not be thread-safe.
+  for (auto& p : pts) {
+    if (p.status != "ok") continue;
+    try {
+      measureOutputs(p.resultsPath, report.outputs, p);
+    } catch (const Error& e) {
+      p.status = "failed";
+      p.message = e.what();
+    }
+  }
+  for (auto& p : pts) {
+    if (p.status == "ok") continue;
+    ++report.failed;
+    p.measured.assign(report.outputs.size(), kNaN);
+    p.peakTime.assign(report.outputs.size(), kNaN);
+  }
+  std::vector<std::size_t> ok;
+  for (std::size_t i = 0; i < n; ++i)
+    if (pts[i].status == "ok") ok.push_back(i);
+
+  // The reference: the finest spacing (later cases on a tie), or the last case that ran.
+  const auto spacingKey = std::find_if(keys.begin(), keys.end(), isSpacingKey);
+  std::optional<std::size_t> finestOpt;
+  for (std::size_t i : ok) {
+    if (!finestOpt) {
+      finestOpt = i;
+      continue;
+    }
+    if (spacingKey == keys.end()) {
+      finestOpt = i;
+      continue;
+    }
+    const std::size_t k = std::size_t(spacingKey - keys.begin());
+    if (numberOr(cases[i][k], kNaN) <= numberOr(cases[*finestOpt][k], kNaN)) finestOpt = i;
+  }
 
   std::optional<post::Curve> refCurve;
   std::string refGauge;
@@ -431,12 +784,13 @@ StudyReport runStudy(const StudyOptions& opt, const StudyRunner& runner) {
   bool finestIsReference = false;
   for (std::size_t k = 0; k < report.outputs.size(); ++k) {
     const auto& o = report.outputs[k];
-    double ref = kNaN;
-    bool fromCsv = false;
+    for (auto& p : pts) p.errorPct.push_back(kNaN);
     if (o.kind == "energy") {
-      for (auto& p : pts) p.errorPct.push_back(p.measured[k]);  // the imbalance is its own error
+      for (std::size_t i : ok) pts[i].errorPct[k] = pts[i].measured[k];  // its own error
       continue;
     }
+    double ref = kNaN;
+    bool fromCsv = false;
     if (refCurve && o.gauge == refGauge) {
       fromCsv = true;
       if (o.kind == "final") {
@@ -451,19 +805,19 @@ StudyReport runStudy(const StudyOptions& opt, const StudyRunner& runner) {
           if (refCurve->t[i] <= endTime * 1.000001) ref = std::max(ref, std::abs(refCurve->v[i]));
       }
     } else {
-      ref = pts[finest].measured[k];
+      ref = pts[*finestOpt].measured[k];
       finestIsReference = true;
     }
-    for (std::size_t i = 0; i < pts.size(); ++i) {
+    for (std::size_t i : ok) {
       double e = kNaN;
-      if ((fromCsv || i != finest) && ref != 0.0)
+      if ((fromCsv || i != *finestOpt) && ref != 0.0)
         e = 100.0 * (pts[i].measured[k] - ref) / std::abs(ref);
-      else if ((fromCsv || i != finest) && pts[i].measured[k] == 0.0)
+      else if ((fromCsv || i != *finestOpt) && pts[i].measured[k] == 0.0)
         e = 0.0;  // both zero (e.g. no damage anywhere)
-      pts[i].errorPct.push_back(e);
+      pts[i].errorPct[k] = e;
     }
   }
-  if (finestIsReference) report.reference = finest;
+  if (finestIsReference) report.reference = *finestOpt;
   for (auto& p : pts) {
     p.maxErrorPct = 0.0;
     for (double e : p.errorPct) {
@@ -477,7 +831,7 @@ StudyReport runStudy(const StudyOptions& opt, const StudyRunner& runner) {
   {
     std::vector<double> cost, err;
     std::vector<std::size_t> idx;
-    for (std::size_t i = 0; i < pts.size(); ++i)
+    for (std::size_t i = 0; i < n; ++i)
       if (std::isfinite(pts[i].maxErrorPct)) {
         cost.push_back(pts[i].wallSeconds);
         err.push_back(pts[i].maxErrorPct);
@@ -486,22 +840,24 @@ StudyReport runStudy(const StudyOptions& opt, const StudyRunner& runner) {
     for (std::size_t k : paretoFront(cost, err)) pts[idx[k]].pareto = true;
   }
 
-  // Observed orders from the three finest spacings.
-  std::vector<std::size_t> byValue(pts.size());
-  for (std::size_t i = 0; i < pts.size(); ++i) byValue[i] = i;
+  // Observed orders from the three finest spacings that ran, for a sweep of the spacing alone.
+  std::vector<std::size_t> byValue = ok;
   std::sort(byValue.begin(), byValue.end(),
             [&](std::size_t a, std::size_t b) { return pts[a].value > pts[b].value; });
+  const std::string& key0 = keys.front();
   for (std::size_t k = 0; k < report.outputs.size(); ++k) {
     const std::string label = report.outputs[k].label();
     if (report.outputs[k].kind == "energy") {
       report.orderText.push_back(label + ": order not computed (an imbalance, not a quantity)");
-    } else if (!isSpacingKey(opt.key)) {
-      report.orderText.push_back(label + ": order not computed (" + opt.key + " is not a spacing)");
-    } else if (pts.size() < 3) {
-      report.orderText.push_back(label + ": order needs three spacings");
+    } else if (keys.size() > 1) {
+      report.orderText.push_back(label + ": order not computed (several keys)");
+    } else if (!isSpacingKey(key0)) {
+      report.orderText.push_back(label + ": order not computed (" + key0 + " is not a spacing)");
+    } else if (byValue.size() < 3) {
+      report.orderText.push_back(label + ": order needs three spacings that ran");
     } else {
-      const std::size_t a = byValue[pts.size() - 3], b = byValue[pts.size() - 2],
-                        c = byValue[pts.size() - 1];
+      const std::size_t m = byValue.size();
+      const std::size_t a = byValue[m - 3], b = byValue[m - 2], c = byValue[m - 1];
       const auto p = observedOrder(pts[a].value, pts[b].value, pts[c].value, pts[a].measured[k],
                                    pts[b].measured[k], pts[c].measured[k]);
       report.orderText.push_back(
@@ -509,7 +865,7 @@ StudyReport runStudy(const StudyOptions& opt, const StudyRunner& runner) {
           (p ? "observed order p = " + number(*p, 3)
              : std::string("not in the asymptotic range (differences do not shrink as "
                            "f = f_inf + C h^p requires)")) +
-          " from " + opt.key + " = " + number(pts[a].value, 4) + ", " + number(pts[b].value, 4) +
+          " from " + key0 + " = " + number(pts[a].value, 4) + ", " + number(pts[b].value, 4) +
           ", " + number(pts[c].value, 4));
     }
   }
@@ -517,9 +873,16 @@ StudyReport runStudy(const StudyOptions& opt, const StudyRunner& runner) {
 
   // The table.
   std::ostringstream t;
-  t << std::left << std::setw(12) << opt.key.substr(opt.key.rfind('.') + 1) << std::right
-    << std::setw(10) << "particles" << std::setw(9) << "stress" << std::setw(8) << "steps"
-    << std::setw(10) << "wall s";
+  std::vector<int> keyWidth;
+  for (const auto& key : keys) {
+    int w = std::max<int>(12, int(shortKey(key).size()) + 2);
+    for (const auto& c : cases) w = std::max<int>(w, int(c[&key - &keys[0]].size()) + 2);
+    keyWidth.push_back(w);
+  }
+  for (std::size_t k = 0; k < keys.size(); ++k)
+    t << std::left << std::setw(keyWidth[k]) << shortKey(keys[k]);
+  t << std::right << std::setw(10) << "particles" << std::setw(9) << "stress" << std::setw(8)
+    << "steps" << std::setw(10) << "wall s";
   for (const auto& o : report.outputs) {
     const std::string unit = o.kind == "energy"                        ? " %"
                              : o.kind == "damage" || o.kind == "holes" ? " m2"
@@ -529,11 +892,17 @@ StudyReport runStudy(const StudyOptions& opt, const StudyRunner& runner) {
   }
   t << std::setw(9) << "max %"
     << "\n";
-  for (std::size_t i = 0; i < pts.size(); ++i) {
+  for (std::size_t i = 0; i < n; ++i) {
     const auto& p = pts[i];
-    t << std::left << std::setw(12) << number(p.value, 5) << std::right << std::setw(10)
-      << p.particles << std::setw(9) << p.stressPoints << std::setw(8) << p.steps << std::setw(10)
-      << number(p.wallSeconds, 4);
+    for (std::size_t k = 0; k < keys.size(); ++k)
+      t << std::left << std::setw(keyWidth[k]) << p.values[k];
+    t << std::right;
+    if (p.status != "ok") {
+      t << "  failed: " << split(p.message, '\n').front() << "\n";
+      continue;
+    }
+    t << std::setw(10) << p.particles << std::setw(9) << p.stressPoints << std::setw(8) << p.steps
+      << std::setw(10) << number(p.wallSeconds, 4);
     for (std::size_t k = 0; k < report.outputs.size(); ++k) {
       const std::string& kind = report.outputs[k].kind;
       const double scale = kind == "peak" || kind == "final" ? 1e3 : kind == "plastic" ? 1e-6 : 1.0;
@@ -543,35 +912,40 @@ StudyReport runStudy(const StudyOptions& opt, const StudyRunner& runner) {
         << (std::isfinite(p.errorPct[k]) ? number(p.errorPct[k], 3) : std::string("ref"));
     }
     t << std::setw(9) << (std::isfinite(p.maxErrorPct) ? number(p.maxErrorPct, 3) : "-")
-      << (p.pareto ? " *" : "") << "\n";
+      << (p.pareto ? " *" : "") << (p.resumed ? " (kept)" : "") << "\n";
   }
   t << "* on the Pareto front (no other run is both cheaper and more accurate)\n";
   t << "errors against "
-    << (refCurve ? "the reference curve " + opt.referenceCsv + " (gauge " + refGauge + ")" +
-                       (finestIsReference ? " and the finest run (others)" : "")
-                 : std::string("the finest run"))
+    << (refCurve
+            ? "the reference curve " + opt.referenceCsv + " (gauge " + refGauge + ")" +
+                  (finestIsReference ? " and the reference run (others)" : "")
+            : std::string(spacingKey != keys.end() ? "the finest run" : "the last case that ran"))
     << "\n";
   for (const auto& line : report.orderText) t << line << "\n";
   if (report.recommended) {
     const auto& p = pts[*report.recommended];
-    t << "recommended: " << opt.key << " = " << number(p.value, 6) << " (" << p.particles
-      << " particles, " << number(p.wallSeconds, 4) << " s, max error " << number(p.maxErrorPct, 3)
-      << "% within " << number(opt.tolerancePct, 3) << "%)\n";
+    std::string assigned;
+    for (std::size_t k = 0; k < keys.size(); ++k)
+      assigned += (k ? ", " : "") + keys[k] + " = " + p.values[k];
+    t << "recommended: " << assigned << " (" << p.particles << " particles, "
+      << number(p.wallSeconds, 4) << " s, max error " << number(p.maxErrorPct, 3) << "% within "
+      << number(opt.tolerancePct, 3) << "%)\n";
   } else {
     t << "recommended: none of the settings meets the tolerance of " << number(opt.tolerancePct, 3)
-      << "%"
-      << (report.reference ? " (the finest run is the reference: its own error is unknown)" : "")
-      << "\n";
+      << "%" << (report.reference ? " (the reference run's own error is unknown)" : "") << "\n";
   }
+  if (report.failed > 0)
+    t << report.failed << " of " << n << " cases failed (status and message in study.csv)\n";
+  report.points = std::move(pts);
   report.table = t.str();
 
   report.csvPath = (fs::path(opt.outDir) / "study.csv").string();
-  writeStudyCsv(report, opt.key, report.csvPath);
+  writeStudyCsv(report, report.csvPath);
   if (opt.picture) {
     // plotCurves finds or starts the display itself (display.cpp) and says why it cannot.
     const std::string png = (fs::path(opt.outDir) / "study.png").string();
     try {
-      drawPicture(report, opt.key, opt.width, opt.height, png);
+      drawPicture(report, opt.width, opt.height, png);
       report.pngPath = png;
     } catch (const Error& e) {  // the table and CSV stand without the picture
       report.warnings.push_back("study.png not drawn: " + std::string(e.what()));

@@ -13,11 +13,12 @@ resolution: {spacing: 9.76923e-3}   # 0.254 / 26: 27 x 27 particles, the seed's 
 boundary_conditions:
   # transverse displacement zero on the edges; in-plane motion free
   - {type: simply_supported, set: plate.edges}
-  # in-plane rigid-body modes removed at the mid-side particles, consistent with symmetry
-  - {type: fix, dofs: [ux], box: [0.122, -0.001, -0.001, 0.132, 0.001, 0.001]}
-  - {type: fix, dofs: [ux], box: [0.122, 0.253, -0.001, 0.132, 0.255, 0.001]}
-  - {type: fix, dofs: [uy], box: [-0.001, 0.122, -0.001, 0.001, 0.132, 0.001]}
-  - {type: fix, dofs: [uy], box: [0.253, 0.122, -0.001, 0.255, 0.132, 0.001]}
+  # in-plane rigid-body modes removed at the mid-side particles, consistent with symmetry;
+  # 'nearest' holds at every spacing (an odd number of spacings has no particle mid-side)
+  - {type: fix, dofs: [ux], nearest: [0.127, 0, 0]}
+  - {type: fix, dofs: [ux], nearest: [0.127, 0.254, 0]}
+  - {type: fix, dofs: [uy], nearest: [0, 0.127, 0]}
+  - {type: fix, dofs: [uy], nearest: [0.254, 0.127, 0]}
 loads:
   - {type: pressure, magnitude: 2.07e6, curve: step, components: [plate], follower: true}
 output:

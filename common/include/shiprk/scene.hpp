@@ -61,6 +61,10 @@ struct Region {
   std::vector<std::string> components;       ///< component names
   std::string set;                           ///< named particle set of the model
   std::optional<std::array<double, 6>> box;  ///< xmin ymin zmin xmax ymax zmax [m], inclusive
+  /// Boundary conditions only: of the particles the other criteria select, the one nearest this
+  /// point [m] (a point that holds at every spacing, where a box may fall between particles).
+  /// Applied by particleMask() alone.
+  std::optional<std::array<double, 3>> nearest;
   /// Particle test: a membership in a matching component, in the set, inside the box.
   /// Throws shiprk::Error if the set does not exist in the model. O(set size) per call: for
   /// whole-model loops use particleMask().
@@ -71,7 +75,7 @@ struct Region {
   std::vector<char> particleMask(const ParticleModel& model) const;
   /// containsCell() for every cell at once; 1 = inside.
   std::vector<char> cellMask(const ParticleModel& model) const;
-  bool empty() const { return components.empty() && set.empty() && !box; }
+  bool empty() const { return components.empty() && set.empty() && !box && !nearest; }
 };
 
 /// Component reference grammar (docs/scene-format.md): "P*" matches names starting with P;

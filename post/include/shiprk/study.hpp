@@ -10,16 +10,27 @@
 #include <string>
 #include <vector>
 
+#include "shiprk/error.hpp"
 #include "shiprk/scene.hpp"
 
 namespace shiprk {
 
-/// Sets the dotted key path (e.g. "resolution.spacing", "solver.support_factor") of a YAML
-/// scene text to `value`, creating missing maps on the way and keeping every other key.
-/// Comments are lost (the text is re-emitted by yaml-cpp). Throws shiprk::Error naming the key
-/// when the text is not YAML or a step of the path is not a map.
-std::string overrideSceneKey(const std::string& yamlText, const std::string& dottedKey,
-                             const std::string& value);
+/// A --key that names nothing in the scene (a list index out of range, an entry name the list
+/// does not hold, a step under a single value): a usage error, not a scene error.
+class StudyKeyError : public Error {
+ public:
+  using Error::Error;
+};
+
+/// Sets the scene path `key` of a YAML scene text to `value` (YAML scalar text) and re-emits the
+/// text with yaml-cpp (comments are lost; every other key is kept). Path grammar: map keys
+/// joined by '.', list items by index (`loads[0].charge_mass`, `loads.0.charge_mass`, a vector
+/// component `loads[0].charge_position[2]`) or by the entry's `name` (`geometry.plate.thickness`).
+/// A missing last map key, and missing maps on the way, are created; `*created` says so.
+/// Throws StudyKeyError, naming the path and what exists there, when a step finds nothing (or a
+/// map or list where the value goes), and shiprk::Error when the text is not YAML.
+std::string overrideSceneKey(const std::string& yamlText, const std::string& key,
+                             const std::string& value, bool* created = nullptr);
 
 /// One measured output of a run. Kinds: "peak" (peak |u| along the gauge's dominant component
 /// [m], and its time [s]), "final" (|u| along that component at the last sample [m]), "energy"
@@ -36,7 +47,11 @@ std::vector<StudyOutput> parseStudyOutputs(const std::string& spec);
 
 /// What one setting cost and gave.
 struct StudyPoint {
-  double value = 0.0;  ///< the swept key's value
+  double value = 0.0;               ///< the first key's value (NaN when it is not a number)
+  std::vector<std::string> values;  ///< every key's value, as given
+  std::string status = "ok";        ///< "ok", or "failed": the run (or its scene) failed
+  std::string message;              ///< why it failed (one line); empty when ok
+  bool resumed = false;             ///< taken from a finished earlier run (--resume)
   long particles = 0, stressPoints = 0, steps = 0;
   double wallSeconds = 0.0;      ///< solver wall time [s] (the cost)
   double meshSeconds = 0.0;      ///< [s]
@@ -69,15 +84,26 @@ std::optional<double> observedOrder(double h1, double h2, double h3, double f1, 
 std::optional<std::size_t> recommend(const std::vector<StudyPoint>& points, double tolerancePct,
                                      std::optional<std::size_t> exclude);
 
-/// Meshes and runs `scene`, results into runDir/results.h5; fills everything but the outputs.
-using StudyRunner = std::function<StudyPoint(const Scene& scene, const std::string& runDir)>;
+/// Meshes and runs `scene` (also in runDir/scene.yaml) with `threads` threads, results into
+/// runDir/results.h5; fills the cost, not the outputs. Throws shiprk::Error when the run fails.
+/// With jobs > 1 it is called from several threads at once.
+using StudyRunner =
+    std::function<StudyPoint(const Scene& scene, const std::string& runDir, int threads)>;
 
 struct StudyOptions {
   std::string scenePath;
-  std::string key = "resolution.spacing";
-  std::vector<double> values;  ///< empty: the scene's spacing × {2, 1.5, 1, 0.75}
-  std::string outputs;         ///< empty: FIRSTGAUGE:peak,FIRSTGAUGE:final,energy
-  std::string referenceCsv;    ///< CSV (time_s, value): gauge outputs compared with it
+  /// Keys to sweep, each with its values (texts, coarse to fine): the cases are every
+  /// combination, the first key varying slowest. Empty: resolution.spacing at the scene's
+  /// spacing × {2, 1.5, 1, 0.75}; a key with no values gets that default when it is
+  /// resolution.spacing.
+  std::vector<std::string> keys;
+  std::vector<std::vector<std::string>> values;
+  std::string casesCsv;      ///< instead of keys/values: a header of keys, one case per row
+  int jobs = 1;              ///< cases run at once
+  int threads = 1;           ///< threads in all, shared among the jobs (at least 1 each)
+  bool resume = false;       ///< keep the finished runs of the same scene text in outDir
+  std::string outputs;       ///< empty: FIRSTGAUGE:peak,FIRSTGAUGE:final,energy
+  std::string referenceCsv;  ///< CSV (time_s, value): gauge outputs compared with it
   double tolerancePct = 2.0;
   std::string outDir = "study";
   bool picture = true;
@@ -87,7 +113,9 @@ struct StudyOptions {
 
 struct StudyReport {
   std::vector<StudyOutput> outputs;
-  std::vector<StudyPoint> points;        ///< in the order run
+  std::vector<std::string> keys;
+  std::vector<StudyPoint> points;        ///< in case order, whatever finished first
+  std::size_t failed = 0;                ///< cases whose status is "failed"
   std::optional<std::size_t> reference;  ///< index of the run used as reference (none: CSV)
   std::vector<std::string> orderText;    ///< one per output
   std::optional<std::size_t> recommended;
@@ -99,11 +127,19 @@ struct StudyReport {
 /// Parses a percentage: "2%" or "2" both mean 2 %. Throws shiprk::Error unless positive.
 double parseTolerancePct(const std::string& text);
 
-/// Runs the study: every value, outputs, errors, orders, Pareto front, recommendation;
-/// writes OUT/study.csv and (where VTK can render) OUT/study.png. Throws shiprk::Error.
+/// The cases of a study: every combination of the keys' values (first key slowest), or the rows
+/// of opt.casesCsv. Throws StudyKeyError on a malformed command line or CSV.
+std::vector<std::vector<std::string>> studyCases(const StudyOptions& options,
+                                                 std::vector<std::string>& keys,
+                                                 double sceneSpacing);
+
+/// Runs the study: every case, outputs, errors, orders, Pareto front, recommendation;
+/// writes OUT/study.csv and (where VTK can render) OUT/study.png. A case that fails is a row with
+/// status "failed" and its message, and the others go on. Throws shiprk::Error when no case
+/// can run (all refused by the scene), StudyKeyError on a key the scene does not have.
 StudyReport runStudy(const StudyOptions& options, const StudyRunner& runner);
 
 /// Writes study.csv: header with units, one row per point (docs/accuracy-vs-cost.md).
-void writeStudyCsv(const StudyReport& report, const std::string& key, const std::string& path);
+void writeStudyCsv(const StudyReport& report, const std::string& path);
 
 }  // namespace shiprk
