@@ -665,7 +665,8 @@ StudyReport runStudy(const StudyOptions& opt, const StudyRunner& runner) {
     } catch (const Error& e) {
       // A key that was not in the scene and that the scene refuses is a mistyped key.
       for (std::size_t k = 0; k < keys.size(); ++k)
-        if (created[k] && std::string(e.what()).find(shortKey(keys[k])) != std::string::npos)
+        if (created[k] &&
+            std::string(e.what()).find(shortKey(keys[k]) + ": unknown key") != std::string::npos)
           throw StudyKeyError("--key " + keys[k] + ": not in the scene " + opt.scenePath +
                               ", and the scene refuses it: " + e.what());
       p.status = "failed";
@@ -888,7 +889,7 @@ StudyReport runStudy(const StudyOptions& opt, const StudyRunner& runner) {
                              : o.kind == "damage" || o.kind == "holes" ? " m2"
                              : o.kind == "plastic"                     ? " MJ"
                                                                        : " mm";
-    t << std::setw(16) << (o.label() + unit) << std::setw(9) << "err %";
+    t << std::setw(18) << (o.label() + unit) << std::setw(9) << "err %";
   }
   t << std::setw(9) << "max %"
     << "\n";
@@ -908,7 +909,7 @@ StudyReport runStudy(const StudyOptions& opt, const StudyRunner& runner) {
       const double scale = kind == "peak" || kind == "final" ? 1e3 : kind == "plastic" ? 1e-6 : 1.0;
       std::string v = number(p.measured[k] * scale, 5);
       if (report.outputs[k].kind == "peak") v += " @" + number(p.peakTime[k] * 1e3, 3) + "ms";
-      t << std::setw(16) << v << std::setw(9)
+      t << std::setw(18) << v << std::setw(9)
         << (std::isfinite(p.errorPct[k]) ? number(p.errorPct[k], 3) : std::string("ref"));
     }
     t << std::setw(9) << (std::isfinite(p.maxErrorPct) ? number(p.maxErrorPct, 3) : "-")

@@ -66,7 +66,9 @@ TEST(CliStudy, ThreeCoarseSpacingsGiveTheDocumentedTable) {
                                            "energy_imbalance_error_pct",
                                            "max_error_pct",
                                            "pareto",
-                                           "recommended"};
+                                           "recommended",
+                                           "status",
+                                           "message"};
   EXPECT_EQ(rows[0], header);
   const std::vector<long> particles = {25, 49, 81};
   for (std::size_t i = 1; i < rows.size(); ++i) {
@@ -116,16 +118,93 @@ TEST(CliStudy, PlasticWorkAndTornAreaOutputs) {
 
 TEST(CliStudy, BadKeyAndBadValueAreClearErrors) {
   const fs::path d = fs::temp_directory_path() / "shiprk_cli_study_bad";
+  fs::remove_all(d);
   const auto a = shiprkStudy(kScene + " --key title.x --values 1,2 -o " + d.string());
-  EXPECT_EQ(a.status, 1) << a.output;
+  EXPECT_EQ(a.status, 2) << "a key the scene does not have is a usage error\n" << a.output;
   EXPECT_NE(a.output.find("title"), std::string::npos) << a.output;
+  const auto e = shiprkStudy(kScene + " --key loads[5].magnitude --values 1,2 -o " + d.string());
+  EXPECT_EQ(e.status, 2) << e.output;
+  EXPECT_NE(e.output.find("loads[5].magnitude"), std::string::npos) << e.output;
+  EXPECT_NE(e.output.find("1 items"), std::string::npos) << "what exists there\n" << e.output;
+  // 4 thickness points are refused: that case fails, the other runs, the status says so.
   const auto b =
-      shiprkStudy(kScene + " --key solver.thickness_points --values 3,4 -o " + d.string());
-  EXPECT_EQ(b.status, 1) << b.output;
+      shiprkStudy(kScene + " --key solver.thickness_points --values 3,4 -j 1 -o " + d.string());
+  EXPECT_EQ(b.status, 5) << b.output;
   EXPECT_NE(b.output.find("thickness_points"), std::string::npos) << b.output;
+  EXPECT_NE(b.output.find("1 of 2 cases failed"), std::string::npos) << b.output;
+  const auto rows = readCsv(d / "study.csv");
+  ASSERT_EQ(rows.size(), 3u);
+  EXPECT_EQ(rows[1][rows[0].size() - 2], "ok");
+  EXPECT_EQ(rows[2][rows[0].size() - 2], "failed");
   const auto c = shiprkStudy(kScene + " --output nowhere:peak -o " + d.string());
   EXPECT_EQ(c.status, 1) << c.output;
   EXPECT_NE(c.output.find("nowhere"), std::string::npos) << c.output;
+}
+
+// The documented default, `shiprk study ship-models/plate/plate.yaml`, on the default plate:
+// the spacing x 2, 1.5, 1, 0.75 (14², 18², 27², 36² particles). Its 'nearest' mid-side fixes
+// select a particle at every spacing (a box fell between particles at 13 and 17 spacings).
+// Only the end time is shortened, to a few steps.
+TEST(CliStudy, TheDefaultStudyOfTheDefaultPlateCompletes) {
+  const fs::path d = fs::temp_directory_path() / "shiprk_cli_study_default";
+  fs::remove_all(d);
+  fs::create_directories(d);
+  std::ifstream in(std::string(SHIPRK_SOURCE_DIR) + "/ship-models/plate/plate.yaml");
+  std::stringstream buf;
+  buf << in.rdbuf();
+  std::string text = buf.str();
+  const auto at = text.find("end_time: 5e-3");
+  ASSERT_NE(at, std::string::npos);
+  text.replace(at, 14, "end_time: 5e-6");
+  const fs::path scene = d / "plate.yaml";
+  std::ofstream(scene) << text;
+  const auto r = shiprkStudy(scene.string() + " -j 2 -o " + (d / "out").string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  const auto rows = readCsv(d / "out" / "study.csv");
+  ASSERT_EQ(rows.size(), 5u) << r.output;
+  const std::vector<long> particles = {196, 324, 729, 1296};
+  for (std::size_t i = 1; i < rows.size(); ++i) {
+    EXPECT_EQ(std::stol(rows[i][1]), particles[i - 1]) << "row " << i;
+    EXPECT_EQ(rows[i][rows[0].size() - 2], "ok") << "row " << i;
+  }
+}
+
+// Two keys as a grid, two cases at a time: the same results as one at a time (the runs are
+// deterministic), in case order; then --resume keeps every finished case.
+TEST(CliStudy, GridInParallelMatchesSerialAndResumes) {
+  const fs::path d = fs::temp_directory_path() / "shiprk_cli_study_grid";
+  fs::remove_all(d);
+  const std::string sweep = kScene +
+                            " --key resolution.spacing --values 0.0635,0.04233333 --key "
+                            "loads[0].magnitude --values 1e6,2e6 --output centre:peak -q";
+  const auto serial = shiprkStudy(sweep + " -j 1 -J 1 -o " + (d / "serial").string());
+  ASSERT_EQ(serial.status, 0) << serial.output;
+  const auto parallel = shiprkStudy(sweep + " -j 2 -J 2 -o " + (d / "parallel").string());
+  ASSERT_EQ(parallel.status, 0) << parallel.output;
+  const auto a = readCsv(d / "serial" / "study.csv");
+  const auto b = readCsv(d / "parallel" / "study.csv");
+  ASSERT_EQ(a.size(), 5u);
+  ASSERT_EQ(b.size(), 5u);
+  EXPECT_EQ(a[0][0], "resolution.spacing_m");
+  EXPECT_EQ(a[0][1], "loads_0_.magnitude");
+  const std::vector<std::vector<std::string>> cases = {
+      {"0.0635", "1e6"}, {"0.0635", "2e6"}, {"0.04233333", "1e6"}, {"0.04233333", "2e6"}};
+  for (std::size_t i = 1; i < 5; ++i) {
+    EXPECT_EQ(b[i][0], cases[i - 1][0]);
+    EXPECT_EQ(b[i][1], cases[i - 1][1]);
+    EXPECT_EQ(a[i][7], b[i][7]) << "peak of case " << i << ", serial and parallel";
+    EXPECT_EQ(a[i][4], b[i][4]) << "steps";
+  }
+  EXPECT_NEAR(std::stod(a[2][7]) / std::stod(a[1][7]), 2.0, 0.1) << "twice the pressure";
+  std::ifstream sceneCopy(d / "parallel" / "run-2" / "scene.yaml");
+  std::stringstream sc;
+  sc << sceneCopy.rdbuf();
+  EXPECT_NE(sc.str().find("2e6"), std::string::npos) << sc.str();
+  const auto again = shiprkStudy(sweep + " -j 2 -J 2 --resume -o " + (d / "parallel").string());
+  ASSERT_EQ(again.status, 0) << again.output;
+  EXPECT_NE(again.output.find("(kept)"), std::string::npos) << again.output;
+  const auto c = readCsv(d / "parallel" / "study.csv");
+  for (std::size_t i = 1; i < 5; ++i) EXPECT_EQ(c[i][7], b[i][7]);
 }
 
 }  // namespace
