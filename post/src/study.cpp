@@ -880,6 +880,9 @@ StudyReport runStudy(const StudyOptions& opt, const StudyRunner& runner) {
     for (const auto& c : cases) w = std::max<int>(w, int(c[&key - &keys[0]].size()) + 2);
     keyWidth.push_back(w);
   }
+  std::vector<int> outWidth;
+  for (const auto& o : report.outputs)
+    outWidth.push_back(std::max<int>(18, int(o.label().size()) + 5));
   for (std::size_t k = 0; k < keys.size(); ++k)
     t << std::left << std::setw(keyWidth[k]) << shortKey(keys[k]);
   t << std::right << std::setw(10) << "particles" << std::setw(9) << "stress" << std::setw(8)
@@ -889,7 +892,8 @@ StudyReport runStudy(const StudyOptions& opt, const StudyRunner& runner) {
                              : o.kind == "damage" || o.kind == "holes" ? " m2"
                              : o.kind == "plastic"                     ? " MJ"
                                                                        : " mm";
-    t << std::setw(18) << (o.label() + unit) << std::setw(9) << "err %";
+    t << std::setw(outWidth[&o - &report.outputs[0]]) << (o.label() + unit) << std::setw(9)
+      << "err %";
   }
   t << std::setw(9) << "max %"
     << "\n";
@@ -909,7 +913,7 @@ StudyReport runStudy(const StudyOptions& opt, const StudyRunner& runner) {
       const double scale = kind == "peak" || kind == "final" ? 1e3 : kind == "plastic" ? 1e-6 : 1.0;
       std::string v = number(p.measured[k] * scale, 5);
       if (report.outputs[k].kind == "peak") v += " @" + number(p.peakTime[k] * 1e3, 3) + "ms";
-      t << std::setw(18) << v << std::setw(9)
+      t << std::setw(outWidth[k]) << v << std::setw(9)
         << (std::isfinite(p.errorPct[k]) ? number(p.errorPct[k], 3) : std::string("ref"));
     }
     t << std::setw(9) << (std::isfinite(p.maxErrorPct) ? number(p.maxErrorPct, 3) : "-")
