@@ -50,6 +50,18 @@ if(SHIPRK_PYTHON3 AND TARGET shiprk)
   set_tests_properties(Meshio.ReadsTheSeriesAndTheXdmf PROPERTIES LABELS unit TIMEOUT 300
                        ENVIRONMENT "OMP_NUM_THREADS=1")
 endif()
+# The Python module (apps/python) against the `shiprk` command: tests/python/test_shiprk.py,
+# with PYTHONPATH at the module so that the tests do not depend on the .pth scripts/build writes.
+if(TARGET shiprk_python AND TARGET shiprk)
+  foreach(t import scene_error_names_file_and_line mesh_run_read_results_match_the_command
+          progress_exception_stops_the_run standoff_sweep_coarse)
+    add_test(NAME Python.${t}
+             COMMAND ${SHIPRK_PYTHON_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/python/test_shiprk.py
+                     $<TARGET_FILE:shiprk> ${PROJECT_SOURCE_DIR} test_${t})
+    set_tests_properties(Python.${t} PROPERTIES LABELS unit TIMEOUT 300 ENVIRONMENT
+                         "OMP_NUM_THREADS=1;PYTHONPATH=$<TARGET_FILE_DIR:shiprk_python>")
+  endforeach()
+endif()
 # The project stands on its own: no source, scene, CMake file, script or test names a folder
 # beside the checkout (tests/self_contained.cmake says what it scans).
 add_test(NAME SelfContained.NothingNamesAFolderBesideTheCheckout
