@@ -764,6 +764,9 @@ int main(int argc, char** argv) {
       "damage threshold on equivalent plastic strain (default: material failure strain, else 0.2)");
   post->add_option("--camera", postOpt.camera, "camera: position(3) focal point(3) view-up(3) [m]")
       ->expected(9);
+  post->add_option("--colormap", postOpt.colorMap, "contour colour map: viridis or rainbow")
+      ->check(CLI::IsMember({"viridis", "rainbow"}))
+      ->capture_default_str();
   post->add_option("--reference", postOpt.referenceCurve, "reference curve CSV (time_s, value)");
   post->add_option("--width", postOpt.imageWidth, "picture width [px]")->capture_default_str();
   post->add_option("--height", postOpt.imageHeight, "picture height [px]")->capture_default_str();

@@ -176,8 +176,13 @@ PostSummary run(const Source& src, const PostOptions& opt) {
     const std::string contour = outPath("_" + fileSafe(opt.contourField) + ".png");
     bool contourDrawn = true;
     try {
+      ContourStyle style;
+      style.colorMap = opt.colorMap;
+      if (!summary.damage.empty()) style.focus = summary.damage.front().centroid;
+      for (const DamageRegion& r : summary.damage)
+        style.peak = std::max(style.peak, r.peakPlasticStrain);
       renderContour(model, last, opt.contourField, opt.imageWidth, opt.imageHeight, opt.camera,
-                    contour);
+                    contour, style);
     } catch (const Error& e) {
       // An elastic or partial frame lacks the field: the other pictures are still worth making.
       if (std::string(e.what()).find("the frame has no") == std::string::npos) throw;
@@ -194,18 +199,22 @@ PostSummary run(const Source& src, const PostOptions& opt) {
           curves[c].name = names[c];
           curves[c].t = history.time;
           curves[c].v.resize(history.time.size());
-          for (std::size_t s = 0; s < history.time.size(); ++s) curves[c].v[s] = u[3 * s + c];
+          for (std::size_t s = 0; s < history.time.size(); ++s) curves[c].v[s] = 1e3 * u[3 * s + c];
         }
         if (g == 0 && !opt.referenceCurve.empty()) {
           Curve ref = readReferenceCurve(opt.referenceCurve);
           ref.name = "reference: " + ref.name;
           ref.reference = true;
+          for (double& v : ref.v) v *= 1e3;  // m, as the gauge's CSV
           curves.push_back(std::move(ref));
         }
         std::string title = "gauge " + history.gaugeNames[g];
         if (g < history.gaugeParticle.size())
           title += " (particle " + std::to_string(history.gaugeParticle[g]) + ")";
-        plotCurves(curves, title, "time (s)", "displacement (m)", opt.imageWidth, opt.imageHeight,
+        // Engineers read a structure's response in mm and ms.
+        for (Curve& c : curves)
+          for (double& t : c.t) t *= 1e3;
+        plotCurves(curves, title, "time (ms)", "displacement (mm)", opt.imageWidth, opt.imageHeight,
                    outPath(gaugeFile[g] + ".png"));
         summary.files.push_back(outPath(gaugeFile[g] + ".png"));
       }
@@ -219,8 +228,10 @@ PostSummary run(const Source& src, const PostOptions& opt) {
           {&history.rotationalKineticEnergy, "rotational kinetic (part of kinetic)"}};
       for (const auto& [v, name] : series)
         if (v->size() == history.time.size()) energies.push_back({name, history.time, *v, false});
+      for (Curve& c : energies)
+        for (double& t : c.t) t *= 1e3;
       if (!energies.empty()) {
-        plotCurves(energies, "energies", "time (s)", "energy (J)", opt.imageWidth, opt.imageHeight,
+        plotCurves(energies, "energies", "time (ms)", "energy (J)", opt.imageWidth, opt.imageHeight,
                    outPath("_energies.png"));
         summary.files.push_back(outPath("_energies.png"));
       }

@@ -7,8 +7,10 @@
 #include <vtkSmartPointer.h>
 #include <vtkUnstructuredGrid.h>
 
+#include <array>
 #include <functional>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <ostream>
 #include <string>
 #include <vector>
@@ -166,18 +168,49 @@ std::string displayProblem(const std::string& name);
 
 // --- pictures (pictures.cpp) ----------------------------------------------------------------
 
-/// Contour of `field` ("plastic_strain", "mises", "displacement", or a cell/point array name
-/// of shellGrid) on the deformed shell, scalar bar titled with name and unit, written as PNG.
-/// camera: position(3) focal(3) up(3), or empty for an isometric view fitted to the bounds.
-void renderContour(const ParticleModel& model, const Frame& frame, const std::string& field,
-                   int width, int height, const std::vector<double>& camera,
-                   const std::string& pngPath);
+/// Grey level (0…1) of torn cells in contour pictures.
+inline constexpr double kTornGrey = 0.6;
 
-/// XY line plot of the curves (each its own x values) with title, axis titles and legend;
+/// What the post stage knows that the default contour picture uses.
+struct ContourStyle {
+  std::string colorMap = "viridis";  ///< "viridis" or "rainbow" (blue to red)
+  /// The damaged spot to look at (reference configuration) [m]: the damage table's first
+  /// region; empty: the particle of the largest plastic strain, else of the largest displacement.
+  std::optional<Vec3> focus;
+  /// The damage table's peak plastic strain: the colour range of "plastic_strain" reaches it.
+  double peak = 0.0;
+};
+
+/// How a contour picture was drawn: the colour range and the camera (parallel projection).
+struct ContourView {
+  std::array<double, 2> range{};  ///< colour range, in the units of the scalar bar
+  bool colourable = false;        ///< false: nothing to colour (all torn), no colour bar
+  std::array<double, 3> position{}, focal{}, up{};  ///< [m]
+  double parallelScale = 0.0;                       ///< half the picture's height [m]
+  double scaleBar = 0.0;                            ///< length of the scale bar [m]
+};
+
+/// Contour of `field` ("plastic_strain", "mises", "displacement", or a cell/point array name
+/// of shellGrid) on the deformed shell, written as PNG: scalar bar titled with name and unit,
+/// torn cells grey, time (ms) top left, orientation triad bottom left, scale bar bottom right.
+/// camera: position(3) focal(3) up(3), or empty for the default view (docs/post.md): the
+/// damaged spot seen from the side the load came from, the whole structure fitted between the
+/// time and the colour bar.
+ContourView renderContour(const ParticleModel& model, const Frame& frame, const std::string& field,
+                          int width, int height, const std::vector<double>& camera,
+                          const std::string& pngPath, const ContourStyle& style = {});
+
+/// XY line plot of the curves (each its own x values) with title, axis titles and a legend
+/// right of the plot area;
 /// logX / logY: logarithmic axes (all values of that axis must be positive).
-void plotCurves(const std::vector<Curve>& curves, const std::string& title,
-                const std::string& xTitle, const std::string& yTitle, int width, int height,
-                const std::string& pngPath, bool logX = false, bool logY = false);
+/// Where a plot's parts landed, in pixels from the bottom left: x0, y0, x1, y1.
+struct PlotLayout {
+  std::array<float, 4> plot{};    ///< the plot area (inside the axes)
+  std::array<float, 4> legend{};  ///< the legend's box
+};
+PlotLayout plotCurves(const std::vector<Curve>& curves, const std::string& title,
+                      const std::string& xTitle, const std::string& yTitle, int width, int height,
+                      const std::string& pngPath, bool logX = false, bool logY = false);
 
 // --- driver (post.cpp) ----------------------------------------------------------------------
 

@@ -28,6 +28,8 @@ struct PostOptions {
   std::string contourField = "plastic_strain";  ///< "plastic_strain", "mises", "displacement"
   int imageWidth = 1200, imageHeight = 800;
   std::vector<double> camera;  ///< position(3) focal(3) up(3); empty = default view
+  /// Colour map of the contour: "viridis" (perceptually uniform) or "rainbow" (blue to red).
+  std::string colorMap = "viridis";
   std::string referenceCurve;  ///< CSV (time_s, value) drawn beside the first gauge
   bool writeVtk = true, writePictures = true;
   /// Also write the shell as solids (hexahedra/wedges between the surfaces X + u ± h/2·fiber),
