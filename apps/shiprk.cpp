@@ -626,6 +626,7 @@ int cmdStudy(const GlobalOptions& g, shiprk::StudyOptions opt, const std::string
   std::cout << report.table;
   say(g, "table: " + report.csvPath);
   if (!report.pngPath.empty()) say(g, "picture: " + report.pngPath);
+  for (const auto& png : report.responsePngPaths) say(g, "picture: " + png);
   return report.failed > 0 ? kExitRunFailed : 0;
 }
 

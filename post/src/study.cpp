@@ -128,6 +128,37 @@ void drawPicture(const StudyReport& report, int width, int height, const std::st
                    /*logX=*/true, /*logY=*/true);
 }
 
+/// The picture a sweep of a load or a structural key asks for: what each output measured
+/// against the swept value (error against cost is only meaningful for resolution keys). One
+/// picture per output, so that each keeps its own unit. Returns the files written.
+std::vector<std::string> drawResponses(const StudyReport& report, int width, int height,
+                                       const std::string& dir) {
+  std::vector<std::string> written;
+  if (report.keys.size() != 1 || isSpacingKey(report.keys[0])) return written;
+  const std::string unit = keyUnit(report.keys[0]);
+  const std::string xTitle = report.keys[0] + (unit.empty() ? "" : " (" + unit.substr(1) + ")");
+  for (std::size_t k = 0; k < report.outputs.size(); ++k) {
+    post::Curve c;
+    c.name = report.outputs[k].label();
+    c.markers = true;
+    std::vector<std::pair<double, double>> xy;
+    for (const auto& p : report.points)
+      if (p.status == "ok" && std::isfinite(p.value) && k < p.measured.size() &&
+          std::isfinite(p.measured[k]))
+        xy.emplace_back(p.value, p.measured[k]);
+    if (xy.size() < 2) continue;
+    std::sort(xy.begin(), xy.end());
+    for (const auto& [x, y] : xy) c.t.push_back(x), c.v.push_back(y);
+    const std::string yUnit = outputUnit(report.outputs[k]).substr(1);
+    const std::string png =
+        (fs::path(dir) / ("study_" + post::fileSafe(report.outputs[k].label()) + ".png")).string();
+    post::plotCurves({c}, c.name + " against " + report.keys[0], xTitle,
+                     c.name + " (" + (yUnit == "pct" ? "%" : yUnit) + ")", width, height, png);
+    written.push_back(png);
+  }
+  return written;
+}
+
 }  // namespace
 
 namespace {
@@ -954,6 +985,11 @@ StudyReport runStudy(const StudyOptions& opt, const StudyRunner& runner) {
       report.pngPath = png;
     } catch (const Error& e) {  // the table and CSV stand without the picture
       report.warnings.push_back("study.png not drawn: " + std::string(e.what()));
+    }
+    try {
+      report.responsePngPaths = drawResponses(report, opt.width, opt.height, opt.outDir);
+    } catch (const Error& e) {
+      report.warnings.push_back("response pictures not drawn: " + std::string(e.what()));
     }
   }
   return report;

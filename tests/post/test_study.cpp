@@ -325,6 +325,68 @@ TEST(StudyRun, SyntheticRunsGiveKnownErrorsOrderCsvAndPicture) {
   EXPECT_GT(sum2 / n - (sum / n) * (sum / n), 50.0);
 }
 
+// A sweep of a load key is not a convergence study: besides the table, each output is drawn
+// against the swept value (study_OUTPUT.png), and a spacing sweep draws no such picture.
+TEST(StudyRun, LoadSweepDrawsEachOutputAgainstTheKey) {
+  const std::string dir = test::freshDir("study_load");
+  StudyOptions opt;
+  opt.scenePath = std::string(SHIPRK_SOURCE_DIR) + "/tests/scenes/cli_small_plate.yaml";
+  opt.keys = {"loads[0].magnitude"};
+  opt.values = {{"1e6", "3e6", "2e6"}};
+  opt.outputs = "centre:peak,energy";
+  opt.outDir = dir;
+  opt.width = 600;
+  opt.height = 400;
+  const auto runner = [&](const Scene& scene, const std::string& runDir, int) {
+    const double p0 = scene.loads.at(0).params.number("magnitude");
+    const ParticleModel m = test::makePlate(5, 5, 0.2, 0.2, 0.01);
+    const double dt = 1e-4, omega = 0.5 * test::kPi / (10 * dt);
+    History hist = test::makeHistory(m, 11, dt, 1e-8 * p0, omega);
+    hist.gaugeNames[1] = "edge";
+    RunInfo info;
+    info.energyImbalance = 1e-3;
+    info.steps = 10;
+    StudyPoint p;
+    p.resultsPath = runDir + "/results.h5";
+    ResultsWriter w(p.resultsPath, m);
+    w.appendFrame(test::makeFrame(m, 0.0, 0.0));
+    w.close(hist, info);
+    p.wallSeconds = 1.0;
+    p.particles = long(m.numParticles());
+    p.steps = info.steps;
+    return p;
+  };
+  const StudyReport r = runStudy(opt, runner);
+  ASSERT_EQ(r.points.size(), 3u);
+  EXPECT_NEAR(r.points[1].measured[0], 3e-2, 1e-9);  // the peak follows the swept load
+  if (r.pngPath.empty() && !r.warnings.empty() &&
+      r.warnings.back().find("no X display") != std::string::npos)
+    GTEST_SKIP() << r.warnings.back();
+  ASSERT_EQ(r.responsePngPaths.size(), 2u) << (r.warnings.empty() ? "" : r.warnings.back());
+  EXPECT_EQ(std::filesystem::path(r.responsePngPaths[0]).filename(), "study_centre_peak.png");
+  for (const auto& png : r.responsePngPaths) {
+    auto reader = vtkSmartPointer<vtkPNGReader>::New();
+    reader->SetFileName(png.c_str());
+    reader->Update();
+    vtkDataArray* px = reader->GetOutput()->GetPointData()->GetScalars();
+    ASSERT_NE(px, nullptr) << png;
+    double sum = 0, sum2 = 0;
+    const vtkIdType n = px->GetNumberOfTuples();
+    for (vtkIdType i = 0; i < n; ++i) {
+      const double g = px->GetComponent(i, 0);
+      sum += g;
+      sum2 += g * g;
+    }
+    EXPECT_GT(sum2 / n - (sum / n) * (sum / n), 50.0) << png;  // not blank
+  }
+  // A spacing sweep keeps only the error-against-cost picture.
+  StudyOptions spacing = opt;
+  spacing.keys.clear();
+  spacing.values = {{"0.04", "0.02"}};
+  spacing.outDir = test::freshDir("study_load_spacing");
+  EXPECT_TRUE(runStudy(spacing, runner).responsePngPaths.empty());
+}
+
 // Two keys as a grid, run two at a time; one case fails and the study goes on; --resume keeps
 // the finished cases and runs only the failed one again.
 TEST(StudyRun, GridInParallelWithAFailedCaseAndResume) {

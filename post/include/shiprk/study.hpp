@@ -121,6 +121,9 @@ struct StudyReport {
   std::optional<std::size_t> recommended;
   std::string table;             ///< the printed table, recommendation included
   std::string csvPath, pngPath;  ///< pngPath empty when no picture was drawn
+  /// For a sweep of one key that is not a spacing (a load, a thickness, ...): one picture per
+  /// output of the measured value against the key's value (study_OUTPUT.png).
+  std::vector<std::string> responsePngPaths;
   std::vector<std::string> warnings;
 };
 
