@@ -1,6 +1,6 @@
 # Fails if any source, scene, CMake file, script or test of the project names the reference folder
-# that developers keep beside their checkout (../shared) or its environment variable: a user clones
-# this repository alone, so everything a build, test or run reads must be inside it.
+# that developers keep beside their checkout, or its environment variable: a user clones this
+# repository alone, so everything a build, test or run reads must be inside it.
 # Usage: cmake -DSOURCE_DIR=<checkout> -P self_contained.cmake
 if(NOT SOURCE_DIR)
   message(FATAL_ERROR "self_contained.cmake: give -DSOURCE_DIR=<checkout>")

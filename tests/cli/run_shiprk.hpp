@@ -9,6 +9,8 @@
 #include <array>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <string>
 #include <vector>
 
@@ -22,10 +24,9 @@ struct Outcome {
   std::string errors;  ///< stderr, for runShiprkStdout
 };
 
-/// `shiprk ARGS`, with the exit status (-1 if it did not exit normally). ENV: assignments
-/// for the shell to put before the command ("OMP_NUM_THREADS=2").
-inline Outcome runShiprk(const std::string& args, const std::string& env = "") {
-  const std::string cmd = env + " " + std::string(SHIPRK_BINARY) + " " + args + " 2>&1";
+/// Runs a shell command line and collects its standard output and exit status (-1 if it did
+/// not exit normally).
+inline Outcome runCommand(const std::string& cmd) {
   Outcome o;
   FILE* p = popen(cmd.c_str(), "r");
   if (!p) return o;
@@ -36,23 +37,19 @@ inline Outcome runShiprk(const std::string& args, const std::string& env = "") {
   return o;
 }
 
+/// `shiprk ARGS`, stdout and stderr together. ENV: assignments for the shell to put before the
+/// command ("OMP_NUM_THREADS=2").
+inline Outcome runShiprk(const std::string& args, const std::string& env = "") {
+  return runCommand(env + " " + std::string(SHIPRK_BINARY) + " " + args + " 2>&1");
+}
+
 /// `shiprk ARGS` with stdout and stderr apart: for commands whose stdout is a document
 /// (`--json`) while warnings go to stderr.
 inline Outcome runShiprkStdout(const std::string& args) {
   const auto err = std::filesystem::temp_directory_path() /
                    ("shiprk_cli_stderr_" + std::to_string(::getpid()) + ".txt");
-  const std::string cmd = std::string(SHIPRK_BINARY) + " " + args + " 2>" + err.string();
-  Outcome o;
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return o;
-  std::array<char, 4096> buf{};
-  while (fgets(buf.data(), buf.size(), p)) o.output += buf.data();
-  const int rc = pclose(p);
-  o.status = WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
-  if (FILE* e = std::fopen(err.c_str(), "r")) {
-    while (fgets(buf.data(), buf.size(), e)) o.errors += buf.data();
-    std::fclose(e);
-  }
+  Outcome o = runCommand(std::string(SHIPRK_BINARY) + " " + args + " 2>" + err.string());
+  if (std::ifstream e{err}) o.errors.assign(std::istreambuf_iterator<char>(e), {});
   std::filesystem::remove(err);
   return o;
 }
