@@ -63,18 +63,26 @@ inline std::filesystem::path freshDir(const std::string& name) {
 }
 
 /// A `shiprk` started in the background, stdout and stderr into LOG; its PID (-1 on failure).
-inline pid_t spawnShiprk(const std::vector<std::string>& args, const std::filesystem::path& log) {
+/// EXTRAENV: "NAME=value" entries added to this process's environment for the child.
+inline pid_t spawnShiprk(const std::vector<std::string>& args, const std::filesystem::path& log,
+                         const std::vector<std::string>& extraEnv = {}) {
   std::vector<std::string> argv{SHIPRK_BINARY};
   argv.insert(argv.end(), args.begin(), args.end());
   std::vector<char*> cargv;
   for (auto& a : argv) cargv.push_back(a.data());
   cargv.push_back(nullptr);
+  std::vector<std::string> env;
+  for (char** e = environ; *e; ++e) env.emplace_back(*e);
+  env.insert(env.end(), extraEnv.begin(), extraEnv.end());
+  std::vector<char*> cenv;
+  for (auto& e : env) cenv.push_back(e.data());
+  cenv.push_back(nullptr);
   posix_spawn_file_actions_t fa;
   posix_spawn_file_actions_init(&fa);
   posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
   posix_spawn_file_actions_adddup2(&fa, 1, 2);
   pid_t pid = -1;
-  if (posix_spawn(&pid, SHIPRK_BINARY, &fa, nullptr, cargv.data(), environ) != 0) pid = -1;
+  if (posix_spawn(&pid, SHIPRK_BINARY, &fa, nullptr, cargv.data(), cenv.data()) != 0) pid = -1;
   posix_spawn_file_actions_destroy(&fa);
   return pid;
 }

@@ -68,34 +68,11 @@ struct Child {
 
 Child spawn(const std::vector<std::string>& args, const fs::path& log,
             const std::vector<std::string>& extraEnv = {}) {
-  std::vector<std::string> argv{SHIPRK_BINARY};
-  argv.insert(argv.end(), args.begin(), args.end());
-  std::vector<char*> cargv;
-  for (auto& a : argv) cargv.push_back(a.data());
-  cargv.push_back(nullptr);
-  std::vector<std::string> env;
-  for (char** e = environ; *e; ++e) env.emplace_back(*e);
-  env.insert(env.end(), extraEnv.begin(), extraEnv.end());
-  std::vector<char*> cenv;
-  for (auto& e : env) cenv.push_back(e.data());
-  cenv.push_back(nullptr);
-  posix_spawn_file_actions_t fa;
-  posix_spawn_file_actions_init(&fa);
-  posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_adddup2(&fa, 1, 2);
-  Child c;
-  c.log = log;
-  if (posix_spawn(&c.pid, SHIPRK_BINARY, &fa, nullptr, cargv.data(), cenv.data()) != 0) c.pid = -1;
-  posix_spawn_file_actions_destroy(&fa);
-  return c;
+  return {shiprk::testing::spawnShiprk(args, log, extraEnv), log};
 }
 
 /// Exit status, or 128 + signal for a process killed by a signal.
-int wait(const Child& c) {
-  int st = 0;
-  if (waitpid(c.pid, &st, 0) != c.pid) return -1;
-  return WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
-}
+int wait(const Child& c) { return shiprk::testing::waitShiprk(c.pid); }
 
 bool exited(const Child& c, int& status) {
   int st = 0;
