@@ -499,11 +499,7 @@ ParticleModel buildFeModel(const Scene& scene, MeshReport& rep) {
 
   rep.connectedPieces = countPieces(model);
   rep.estimatedParticles = static_cast<double>(model.numParticles());
-  model.sceneText = scene.text;
-  model.sceneHash = scene.hash;
-  model.nominalSpacing = h;
-  model.validate();
-  rep.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  finishModel(scene, h, start, model, rep);
   return model;
 }
 

@@ -625,4 +625,13 @@ int countComponentPieces(const ParticleModel& model, int component) {
   return pieces;
 }
 
+void finishModel(const Scene& scene, double h, std::chrono::steady_clock::time_point start,
+                 ParticleModel& model, MeshReport& rep) {
+  model.sceneText = scene.text;
+  model.sceneHash = scene.hash;
+  model.nominalSpacing = h;
+  model.validate();
+  rep.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
 }  // namespace shiprk::mesher

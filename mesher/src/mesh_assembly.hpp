@@ -2,6 +2,7 @@
 // orientation, area shares, component memberships with fibers, and mesh checks.
 #pragma once
 
+#include <chrono>
 #include <cstddef>
 #include <vector>
 
@@ -69,5 +70,10 @@ void spaceFillingOrder(ParticleModel& model);
 int countPieces(const ParticleModel& model);
 /// Pieces of one component connected through shared particles of its own cells.
 int countComponentPieces(const ParticleModel& model, int component);
+
+/// The last step of every model source (meshed geometry, imported FE deck): the scene the model
+/// was built from, its nominal spacing h [m], the model's own checks, and the time since start.
+void finishModel(const Scene& scene, double h, std::chrono::steady_clock::time_point start,
+                 ParticleModel& model, MeshReport& rep);
 
 }  // namespace shiprk::mesher

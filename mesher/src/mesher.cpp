@@ -896,11 +896,7 @@ ParticleModel buildModel(const Scene& scene, MeshReport* report, const MeshLimit
       model.particleSets[def.name] = std::move(members);
     }
 
-  model.sceneText = scene.text;
-  model.sceneHash = scene.hash;
-  model.nominalSpacing = h;
-  model.validate();
-  rep.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  finishModel(scene, h, start, model, rep);
   return model;
 }
 
