@@ -242,6 +242,47 @@ namespace {
 
 double peakOf(double h) { return 0.05 + 40.0 * h * h; }
 
+/// A synthetic run in runDir: a 5 × 5 plate whose gauge "centre" rises as a sine to `peak` [m]
+/// on its last sample, energy imbalance 0.1 %; the point's cost is wallSeconds.
+StudyPoint writeSyntheticRun(const std::string& runDir, double peak, long steps,
+                             double wallSeconds) {
+  const ParticleModel m = test::makePlate(5, 5, 0.2, 0.2, 0.01);
+  // 11 samples, the sine's crest on the last: peak = final = amp.
+  const double dt = 1e-4, omega = 0.5 * test::kPi / (10 * dt);
+  History hist = test::makeHistory(m, 11, dt, peak, omega);
+  hist.gaugeNames[1] = "edge";  // the fixture's "edge/0" is not a storable name
+  RunInfo info;
+  info.energyImbalance = 1e-3;
+  info.steps = steps;
+  StudyPoint p;
+  p.resultsPath = runDir + "/results.h5";
+  ResultsWriter w(p.resultsPath, m);
+  w.appendFrame(test::makeFrame(m, 0.0, 0.0));
+  w.close(hist, info);
+  p.wallSeconds = wallSeconds;
+  p.particles = long(m.numParticles());
+  p.steps = info.steps;
+  return p;
+}
+
+/// Grey-level variance of a PNG: 0 for a one-colour picture; axes, markers and text give
+/// hundreds (test_pictures).
+double pictureVariance(const std::string& path) {
+  auto png = vtkSmartPointer<vtkPNGReader>::New();
+  png->SetFileName(path.c_str());
+  png->Update();
+  vtkDataArray* px = png->GetOutput()->GetPointData()->GetScalars();
+  if (!px) return -1.0;
+  double sum = 0, sum2 = 0;
+  const vtkIdType n = px->GetNumberOfTuples();
+  for (vtkIdType i = 0; i < n; ++i) {
+    const double g = px->GetComponent(i, 0);
+    sum += g;
+    sum2 += g * g;
+  }
+  return sum2 / n - (sum / n) * (sum / n);
+}
+
 TEST(StudyRun, SyntheticRunsGiveKnownErrorsOrderCsvAndPicture) {
   const std::string dir = test::freshDir("study");
   StudyOptions opt;
@@ -256,23 +297,7 @@ TEST(StudyRun, SyntheticRunsGiveKnownErrorsOrderCsvAndPicture) {
   const auto runner = [&](const Scene& scene, const std::string& runDir, int) {
     const double h = scene.resolution.spacing;
     seen.push_back(h);
-    const ParticleModel m = test::makePlate(5, 5, 0.2, 0.2, 0.01);
-    // 11 samples, the sine's crest on the last: peak = final = amp.
-    const double dt = 1e-4, omega = 0.5 * test::kPi / (10 * dt);
-    History hist = test::makeHistory(m, 11, dt, peakOf(h), omega);
-    hist.gaugeNames[1] = "edge";  // the fixture's "edge/0" is not a storable name
-    RunInfo info;
-    info.energyImbalance = 1e-3;
-    info.steps = long(1.0 / h);
-    StudyPoint p;
-    p.resultsPath = runDir + "/results.h5";
-    ResultsWriter w(p.resultsPath, m);
-    w.appendFrame(test::makeFrame(m, 0.0, 0.0));
-    w.close(hist, info);
-    p.wallSeconds = 1e-4 / (h * h);  // cost grows as 1/h²
-    p.particles = long(m.numParticles());
-    p.steps = info.steps;
-    return p;
+    return writeSyntheticRun(runDir, peakOf(h), long(1.0 / h), 1e-4 / (h * h));  // cost ∝ 1/h²
   };
   const StudyReport r = runStudy(opt, runner);
   EXPECT_EQ(seen, (std::vector<double>{0.04, 0.02, 0.01}));  // the override reached the scene
@@ -309,20 +334,7 @@ TEST(StudyRun, SyntheticRunsGiveKnownErrorsOrderCsvAndPicture) {
       GTEST_SKIP() << r.warnings.back();
     FAIL() << r.warnings.back();
   }
-  auto png = vtkSmartPointer<vtkPNGReader>::New();
-  png->SetFileName(r.pngPath.c_str());
-  png->Update();
-  vtkDataArray* px = png->GetOutput()->GetPointData()->GetScalars();
-  ASSERT_NE(px, nullptr);
-  double sum = 0, sum2 = 0;
-  const vtkIdType n = px->GetNumberOfTuples();
-  for (vtkIdType i = 0; i < n; ++i) {
-    const double g = px->GetComponent(i, 0);
-    sum += g;
-    sum2 += g * g;
-  }
-  // A one-colour picture has variance 0; axes, markers and text give hundreds (test_pictures).
-  EXPECT_GT(sum2 / n - (sum / n) * (sum / n), 50.0);
+  EXPECT_GT(pictureVariance(r.pngPath), 50.0);  // not blank
 }
 
 // A sweep of a load key is not a convergence study: besides the table, each output is drawn
@@ -338,23 +350,7 @@ TEST(StudyRun, LoadSweepDrawsEachOutputAgainstTheKey) {
   opt.width = 600;
   opt.height = 400;
   const auto runner = [&](const Scene& scene, const std::string& runDir, int) {
-    const double p0 = scene.loads.at(0).params.number("magnitude");
-    const ParticleModel m = test::makePlate(5, 5, 0.2, 0.2, 0.01);
-    const double dt = 1e-4, omega = 0.5 * test::kPi / (10 * dt);
-    History hist = test::makeHistory(m, 11, dt, 1e-8 * p0, omega);
-    hist.gaugeNames[1] = "edge";
-    RunInfo info;
-    info.energyImbalance = 1e-3;
-    info.steps = 10;
-    StudyPoint p;
-    p.resultsPath = runDir + "/results.h5";
-    ResultsWriter w(p.resultsPath, m);
-    w.appendFrame(test::makeFrame(m, 0.0, 0.0));
-    w.close(hist, info);
-    p.wallSeconds = 1.0;
-    p.particles = long(m.numParticles());
-    p.steps = info.steps;
-    return p;
+    return writeSyntheticRun(runDir, 1e-8 * scene.loads.at(0).params.number("magnitude"), 10, 1.0);
   };
   const StudyReport r = runStudy(opt, runner);
   ASSERT_EQ(r.points.size(), 3u);
@@ -364,21 +360,8 @@ TEST(StudyRun, LoadSweepDrawsEachOutputAgainstTheKey) {
     GTEST_SKIP() << r.warnings.back();
   ASSERT_EQ(r.responsePngPaths.size(), 2u) << (r.warnings.empty() ? "" : r.warnings.back());
   EXPECT_EQ(std::filesystem::path(r.responsePngPaths[0]).filename(), "study_centre_peak.png");
-  for (const auto& png : r.responsePngPaths) {
-    auto reader = vtkSmartPointer<vtkPNGReader>::New();
-    reader->SetFileName(png.c_str());
-    reader->Update();
-    vtkDataArray* px = reader->GetOutput()->GetPointData()->GetScalars();
-    ASSERT_NE(px, nullptr) << png;
-    double sum = 0, sum2 = 0;
-    const vtkIdType n = px->GetNumberOfTuples();
-    for (vtkIdType i = 0; i < n; ++i) {
-      const double g = px->GetComponent(i, 0);
-      sum += g;
-      sum2 += g * g;
-    }
-    EXPECT_GT(sum2 / n - (sum / n) * (sum / n), 50.0) << png;  // not blank
-  }
+  for (const auto& png : r.responsePngPaths)
+    EXPECT_GT(pictureVariance(png), 50.0) << png;  // not blank
   // A spacing sweep keeps only the error-against-cost picture.
   StudyOptions spacing = opt;
   spacing.keys.clear();
