@@ -170,7 +170,9 @@ RunCounts runCounts(const Scene& scene) {
   const SolverControls& ctl = scene.solver;
   const OutputSpec& out = scene.output;
   RunCounts r;
-  if (ctl.analysis == "quasi_static") {
+  if (ctl.analysis == "linear_static") {
+    r.frames = r.samples = 2;  // the reference and the solution
+  } else if (ctl.analysis == "quasi_static") {
     r.frames = r.samples = static_cast<std::size_t>(std::max(ctl.loadSteps, 0)) + 1;
   } else {
     const auto count = [&](double interval, double parts) -> std::size_t {

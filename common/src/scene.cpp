@@ -1448,11 +1448,11 @@ void Parser::parseSolver(const Entry& section) {
   SolverControls& s = scene_.solver;
   if (const Entry* e = m.find("analysis")) {
     s.analysis = text(*e, m);
-    const std::vector<std::string> kinds = {"dynamic", "quasi_static"};
+    const std::vector<std::string> kinds = {"dynamic", "quasi_static", "linear_static"};
     if (std::find(kinds.begin(), kinds.end(), s.analysis) == kinds.end())
       fail(e->line, "solver.analysis",
            "unknown analysis '" + s.analysis + "', " + didYouMean(s.analysis, kinds) +
-               "expected dynamic or quasi_static");
+               "expected dynamic, quasi_static or linear_static");
   }
   const Entry* et = m.find("end_time");
   if (!et) fail(m.line, "solver.end_time", "missing required key, expected the end time in s");

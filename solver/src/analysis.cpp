@@ -615,6 +615,10 @@ std::string deformedStateFindings(const ShellModel& shell, const ShellState& sta
 }  // namespace
 
 void checkRestart(const Scene& scene, const std::string& checkpointPath) {
+  if (scene.solver.analysis == "linear_static")
+    throw Error(
+        "restart: a linear static run writes no checkpoints (it is one solve); run again "
+        "without --restart");
   if (scene.solver.analysis == "quasi_static")
     throw Error(
         "restart: quasi-static (dynamic relaxation) runs write no checkpoints, so there is "
@@ -638,10 +642,13 @@ RunInfo runAnalysis(const Scene& scene, const ParticleModel& model, const RunOpt
   omp_set_num_threads(threads);
   model.validate();
   const SolverControls& ctl = scene.solver;
-  const bool quasi = ctl.analysis == "quasi_static";
+  // A linear static run is quasi-static as far as the set-up goes (no end time, no checkpoints).
+  const bool linearStatic = ctl.analysis == "linear_static";
+  const bool quasi = ctl.analysis == "quasi_static" || linearStatic;
   if (!quasi && ctl.analysis != "dynamic")
-    throw Error(scene.path, 0, "solver.analysis",
-                "unknown analysis '" + ctl.analysis + "', expected dynamic or quasi_static");
+    throw Error(
+        scene.path, 0, "solver.analysis",
+        "unknown analysis '" + ctl.analysis + "', expected dynamic, quasi_static or linear_static");
   if (!quasi && !(ctl.endTime > 0.0))
     throw Error(scene.path, 0, "solver.end_time",
                 "a dynamic analysis needs end_time > 0 s, got " + num(ctl.endTime));
@@ -822,6 +829,11 @@ RunInfo runAnalysis(const Scene& scene, const ParticleModel& model, const RunOpt
       n += isEroded(shell.forces->material(s), state.material, s, ctl.thicknessPoints);
     return std::to_string(n) + " stress points eroded";
   };
+  if (linearStatic) {
+    runLinearStatic(shell, state, dt, output, info);
+    info.wallSeconds = elapsed();
+    return info;
+  }
   if (quasi) {
     runDynamicRelaxation(shell, state, dt, output, info);
     info.wallSeconds = elapsed();

@@ -130,6 +130,10 @@ void guardWrite(const std::function<void()>& write, const std::string& after = {
 void runDynamicRelaxation(ShellModel& shell, ShellState& state, double dt, RunOutput& output,
                           RunInfo& info);
 
+/// One sparse solve of the linear operator for analysis "linear_static" (linear_static.cpp).
+void runLinearStatic(ShellModel& shell, ShellState& state, double dt, RunOutput& output,
+                     RunInfo& info);
+
 /// "1.2e-05" style.
 std::string num(double v);
 

@@ -153,7 +153,7 @@ struct OutputSpec {
 };
 
 struct SolverControls {
-  std::string analysis = "dynamic";  ///< "dynamic" or "quasi_static"
+  std::string analysis = "dynamic";  ///< "dynamic", "quasi_static" or "linear_static"
   double endTime = 0.0;              ///< [s]
   double safetyFactor = 0.9;         ///< on the stable time step
   std::optional<double> timeStep;    ///< user-forced Δt [s]
