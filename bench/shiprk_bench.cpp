@@ -208,7 +208,10 @@ void printPhases(const shiprk::Scene& scene, const shiprk::ParticleModel& model,
   const double tMass = since(t);
   t = Clock::now();
   ShellForces forces(model, points, table, scene.solver.thicknessPoints,
-                     scene.solver.hourglassCoefficient);
+                     scene.solver.hourglassCoefficient, HourglassVector::kReproducing,
+                     scene.solver.hourglassStiffness == "tangent",
+                     HourglassOptions{scene.solver.membraneHourglassCoefficient,
+                                      scene.solver.hourglassBasis == "quadratic"});
   const double tForces = since(t);
   t = Clock::now();
   const StableStep st =

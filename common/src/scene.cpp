@@ -1438,13 +1438,14 @@ void Parser::parseOutput(const Entry& section) {
 }
 
 void Parser::parseSolver(const Entry& section) {
-  const MapView m = view(section.value, section.line, "solver",
-                         {"analysis", "end_time", "safety_factor", "time_step",
-                          "allow_unstable_step", "thickness_points", "support_factor",
-                          "rotational_inertia_scaling", "rotational_inertia_margin", "load_steps",
-                          "residual_tolerance", "checkpoint_interval", "checkpoint_steps",
-                          "hourglass_coefficient", "hourglass_stiffness", "integration_correction"},
-                         "the solver controls");
+  const MapView m =
+      view(section.value, section.line, "solver",
+           {"analysis", "end_time", "safety_factor", "time_step", "allow_unstable_step",
+            "thickness_points", "support_factor", "rotational_inertia_scaling",
+            "rotational_inertia_margin", "load_steps", "residual_tolerance", "checkpoint_interval",
+            "checkpoint_steps", "hourglass_coefficient", "hourglass_stiffness",
+            "integration_correction", "membrane_hourglass_coefficient", "hourglass_basis"},
+           "the solver controls");
   SolverControls& s = scene_.solver;
   if (const Entry* e = m.find("analysis")) {
     s.analysis = text(*e, m);
@@ -1509,6 +1510,22 @@ void Parser::parseSolver(const Entry& section) {
            "got " + fmt(s.hourglassCoefficient) +
                ", expected a number in [0, 1] (0 switches the hourglass control off; 0.05-0.15 "
                "is usual)");
+  }
+  if (const Entry* e = m.find("membrane_hourglass_coefficient")) {
+    s.membraneHourglassCoefficient = number(*e, m);
+    if (!(s.membraneHourglassCoefficient >= 0.0 && s.membraneHourglassCoefficient <= 1.0))
+      fail(e->line, "solver.membrane_hourglass_coefficient",
+           "got " + fmt(s.membraneHourglassCoefficient) +
+               ", expected a number in [0, 1] (the default 0.001 keeps curved thin shells from "
+               "locking; 0.1 is the stiffer control of a flat-plate FE shell)");
+  }
+  if (const Entry* e = m.find("hourglass_basis")) {
+    s.hourglassBasis = text(*e, m);
+    if (s.hourglassBasis != "quadratic" && s.hourglassBasis != "bilinear")
+      fail(e->line, "solver.hourglass_basis",
+           "got '" + s.hourglassBasis +
+               "', expected quadratic (default: quadratic fields free of hourglass forces on any "
+               "stencil) or bilinear (only the fields the RK basis reproduces)");
   }
   if (const Entry* e = m.find("hourglass_stiffness")) {
     s.hourglassStiffness = text(*e, m);

@@ -88,9 +88,10 @@ ShellModel::ShellModel(const Scene& sc, const ParticleModel& m) : scene(sc), mod
     applyVariationalConsistency(model, points, stressTable, ctl.supportFactor);
   particleTable = particleShapeFunctions(model, ctl.supportFactor);
   mass = lumpedMass(model, points, stressTable);
-  forces = std::make_unique<ShellForces>(model, points, stressTable, ctl.thicknessPoints,
-                                         ctl.hourglassCoefficient, HourglassVector::kReproducing,
-                                         ctl.hourglassStiffness == "tangent");
+  forces = std::make_unique<ShellForces>(
+      model, points, stressTable, ctl.thicknessPoints, ctl.hourglassCoefficient,
+      HourglassVector::kReproducing, ctl.hourglassStiffness == "tangent",
+      HourglassOptions{ctl.membraneHourglassCoefficient, ctl.hourglassBasis == "quadratic"});
   loads = std::make_unique<ExternalLoads>(
       scene.loads, LoadContext{model, points, stressTable, particleTable, *forces, mass});
   constraints = std::make_unique<EssentialConstraints>();

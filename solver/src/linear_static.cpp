@@ -207,7 +207,10 @@ void runLinearStatic(ShellModel& shell, ShellState& state, double dt, RunOutput&
         lu.lastErrorMessage() +
         "): the model can move without straining. Hold it against every rigid-body motion "
         "(fix, clamped or symmetry conditions in boundary:), or use analysis: dynamic");
-  const Eigen::VectorXd sol = lu.solve(rhs);
+  // Two steps of iterative refinement: thin curved shells are ill-conditioned (membrane against
+  // bending stiffness, (R/h)²), and one LU solve leaves a residual of 1e-6 at R/h = 2500.
+  Eigen::VectorXd sol = lu.solve(rhs);
+  for (int it = 0; it < 2; ++it) sol += lu.solve(rhs - A * sol);
   const double tSolve = seconds(t1);
   const double solveResidual = (A * sol - rhs).norm() / std::max(rhs.norm(), 1e-300);
   if (!sol.allFinite() || solveResidual > 1e-6)

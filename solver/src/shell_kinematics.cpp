@@ -195,14 +195,18 @@ ThicknessRule gaussThicknessRule(int n) {
 ShellForces::ShellForces(const ParticleModel& model, const StressPoints& points,
                          const ShapeFunctionTable& table, int thicknessPoints,
                          double hourglassCoefficient, HourglassVector hourglassVector,
-                         bool hourglassTangent)
+                         bool hourglassTangent, HourglassOptions hourglassOptions)
     : model_(model),
       points_(points),
       table_(table),
       rule_(gaussThicknessRule(thicknessPoints)),
       hourglassQ_(hourglassCoefficient),
       hourglassVector_(hourglassVector),
-      hourglassTangent_(hourglassTangent) {
+      hourglassTangent_(hourglassTangent),
+      hgQuadratic_(hourglassOptions.quadraticBasis),
+      hourglassQm_(hourglassOptions.membraneCoefficient >= 0.0
+                       ? hourglassOptions.membraneCoefficient
+                       : hourglassCoefficient) {
   const std::size_t n = model.numParticles(), ns = points.size();
   if (table.numPoints() != ns || table.dNdXi.size() != table.N.size() ||
       table.dNdEta.size() != table.N.size())
@@ -244,7 +248,11 @@ ShellForces::ShellForces(const ParticleModel& model, const StressPoints& points,
   // their hourglass forces then go into the stress point's own slots, so the gather stays
   // race-free and in a fixed order.
   cornerSlot_.assign(4 * ns, -1);
-  if (hourglassQ_ > 0.0 && hourglassVector_ == HourglassVector::kReproducing) {
+  if (!(hourglassQm_ >= 0.0 && hourglassQm_ <= 1.0))
+    throw Error("solver.membrane_hourglass_coefficient: expected a number in [0, 1], got " +
+                std::to_string(hourglassQm_));
+  if ((hourglassQ_ > 0.0 || hourglassQm_ > 0.0) &&
+      hourglassVector_ == HourglassVector::kReproducing) {
     // Reference-configuration (Lagrangian) hourglass vector per stress point: the checkerboard
     // of the neighbours, sampled as c_I = sin(πξ_I/Δ1) sin(πη_I/Δ2) with Δ1, Δ2 the cell's
     // extents along e1, e2 (on a regular grid: exactly ±(−1)^{i+j}), minus its area-weighted
@@ -291,34 +299,44 @@ ShellForces::ShellForces(const ParticleModel& model, const StressPoints& points,
       }
       const bool curved = zMax > 1e-9 * std::max(d1, d2);
       const double dz = curved ? zMax : 1.0;
-      using Vector5d = Eigen::Matrix<double, 5, 1>;
-      using Matrix5d = Eigen::Matrix<double, 5, 5>;
+      // The fit's columns: [1, ξ, η, ξη, ζ] (the fields RK reproduces and the position), and
+      // with hgQuadratic_ also ξ², η²: then every quadratic field is free on any stencil, not
+      // only on symmetric ones (a smooth bending field of a curved shell seen in the point's
+      // tangent coordinates is quadratic to leading order).
+      const int nb = hgQuadratic_ ? 7 : 5;
       auto basis = [&](const std::array<double, 3>& o) {
-        Vector5d p;
-        p << 1.0, o[0] / d1, o[1] / d2, o[0] * o[1] / (d1 * d2), curved ? o[2] / dz : 0.0;
+        Eigen::Matrix<double, 7, 1> p;
+        const double x = o[0] / d1, y = o[1] / d2;
+        p << 1.0, x, y, x * y, curved ? o[2] / dz : 0.0, x * x, y * y;
         return p;
       };
       auto checkerboard = [&](const std::array<double, 3>& o) {
         return std::sin(M_PI * o[0] / d1) * std::sin(M_PI * o[1] / d2);
       };
-      Matrix5d M = Matrix5d::Zero();
-      Vector5d rhs = Vector5d::Zero();
+      // Weighted least squares by a rank-revealing factorisation of √W P: on a sphere ζ is
+      // itself nearly quadratic in ξ, η, and the normal equations would be near-singular.
+      Eigen::MatrixXd P(e - b, nb);
+      Eigen::VectorXd cw(e - b);
       for (int j = b; j < e; ++j) {
-        const Vector5d p = basis(stencil[j - b]);
-        const double w = model.area[table.particle[j]];
-        M += w * p * p.transpose();
-        rhs += w * checkerboard(stencil[j - b]) * p;
+        const double sw = std::sqrt(model.area[table.particle[j]]);
+        const auto p = basis(stencil[j - b]);
+        for (int c = 0; c < nb; ++c) P(j - b, c) = sw * p[c];
+        cw[j - b] = sw * checkerboard(stencil[j - b]);
       }
-      if (!curved) M(4, 4) = 1.0;  // the unused column: coefficient 0 (its rhs entry is 0)
-      const Vector5d coef = M.ldlt().solve(rhs);
-      double gc = 0.0;
+      if (!curved) P.col(4).setZero();
+      Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd> cod(P);
+      cod.setThreshold(1e-10);
+      const Eigen::VectorXd resid = cw - P * cod.compute(P).solve(cw);
+      double gc = 0.0, cc = 0.0;
       for (int j = b; j < e; ++j) {
+        const double sw = std::sqrt(model.area[table.particle[j]]);
         const double c = checkerboard(stencil[j - b]);
-        hgGamma_[j] = model.area[table.particle[j]] * (c - basis(stencil[j - b]).dot(coef));
+        hgGamma_[j] = sw * resid[j - b];
         gc += hgGamma_[j] * c;
+        cc += model.area[table.particle[j]];
       }
       // gc = cᵀW c − (fit): zero when the pattern is bilinear on the stencil (nothing to control).
-      if (!(gc > 1e-12 * M(0, 0))) {
+      if (!(gc > 1e-12 * cc)) {
         for (int j = b; j < e; ++j) hgGamma_[j] = 0.0;
         continue;
       }
@@ -329,8 +347,12 @@ ShellForces::ShellForces(const ParticleModel& model, const StressPoints& points,
       for (int j = b; j < e; ++j) t += model.memberThickness[slotMember_[j]];
       t /= (e - b);
       const Material& mat = model.materials[pointMaterial_[s]];
-      hourglassStiffness(hourglassQ_, mat.youngsModulus, mat.poissonRatio, mat.shearCorrection, t,
-                         points.weight[s], 1.0 / (d1 * d1) + 1.0 / (d2 * d2), &hgStiffness_[3 * s]);
+      double* k = &hgStiffness_[3 * s];
+      hourglassStiffness(1.0, mat.youngsModulus, mat.poissonRatio, mat.shearCorrection, t,
+                         points.weight[s], 1.0 / (d1 * d1) + 1.0 / (d2 * d2), k);
+      k[0] *= hourglassQm_;
+      k[1] *= hourglassQ_;
+      k[2] *= hourglassQ_;
     }
   }
   for (std::size_t s = 0;

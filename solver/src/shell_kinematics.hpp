@@ -58,6 +58,16 @@ enum class HourglassVector {
   kCellCorners,
 };
 
+/// Choices of the reproducing hourglass control beyond its coefficient (docs/solver.md,
+/// "Hourglass modes"). The defaults keep the control as it was before these options existed.
+struct HourglassOptions {
+  /// Q of the membrane hourglass stiffness alone; < 0: the same as the hourglass coefficient.
+  double membraneCoefficient = -1.0;
+  /// Fit the checkerboard by [1, ξ, η, ξη, ζ, ξ², η²] instead of [1, ξ, η, ξη, ζ], so that
+  /// every quadratic field on any stencil is free of hourglass forces.
+  bool quadraticBasis = false;
+};
+
 class ShellForces {
  public:
   /// The model, points and table must outlive this object. table must hold derivatives.
@@ -67,7 +77,7 @@ class ShellForces {
               const ShapeFunctionTable& table, int thicknessPoints,
               double hourglassCoefficient = 0.0,
               HourglassVector hourglassVector = HourglassVector::kReproducing,
-              bool hourglassTangent = false);
+              bool hourglassTangent = false, HourglassOptions hourglassOptions = {});
 
   /// Advances the stresses from the strain rate of v^{n+1/2}, ω^{n+1/2} over dt (state holds
   /// x^{n+1}, y^{n+1}, y^n) and returns the internal force and moment at n+1 (3N each,
@@ -122,6 +132,8 @@ class ShellForces {
   double hourglassQ_ = 0.0;
   HourglassVector hourglassVector_ = HourglassVector::kReproducing;
   bool hourglassTangent_ = false;  ///< scale the hourglass stiffness by the current tangent
+  bool hgQuadratic_ = false;       ///< kReproducing: γ orthogonal to quadratic fields too
+  double hourglassQm_ = 0.0;       ///< Q of the membrane hourglass stiffness
   std::vector<int> cornerSlot_;    ///< kCellCorners: 4 per stress point, CSR slot of each corner
   std::vector<double> hgGamma_;    ///< kReproducing: hourglass vector per CSR slot
   /// kReproducing: elastic hourglass stiffnesses per stress point (membrane, transverse,

@@ -165,7 +165,13 @@ struct SolverControls {
   /// translational ω_max instead of at it, so that cells crushed during the run (whose
   /// transverse-shear stiffness grows as 1/stretch²) stay under the step (docs/solver.md).
   double rotationalInertiaMargin = 1.0;
-  double hourglassCoefficient = 0.1;  ///< Q of the per-cell hourglass stiffness; 0 = off
+  double hourglassCoefficient = 0.1;  ///< Q of the transverse and bending hourglass stiffness
+  /// Q of the membrane hourglass stiffness (docs/solver.md, "Hourglass modes": the membrane
+  /// part is what locks curved thin shells).
+  double membraneHourglassCoefficient = 0.001;
+  /// "quadratic" (default): the hourglass vector leaves every quadratic field free;
+  /// "bilinear": only the fields the RK basis reproduces (and the position).
+  std::string hourglassBasis = "quadratic";
   /// "tangent" (default): hourglass stiffness scaled by the current material tangent of the
   /// cell's thickness points, at least 0.3 of the elastic one; "elastic": from the elastic moduli
   /// (docs/solver.md, hourglass section).
