@@ -211,7 +211,8 @@ void printPhases(const shiprk::Scene& scene, const shiprk::ParticleModel& model,
                      scene.solver.hourglassCoefficient, HourglassVector::kReproducing,
                      scene.solver.hourglassStiffness == "tangent",
                      HourglassOptions{scene.solver.membraneHourglassCoefficient,
-                                      scene.solver.hourglassBasis == "quadratic"});
+                                      scene.solver.hourglassBasis == "quadratic",
+                                      scene.solver.membraneHourglassCurvature});
   const double tForces = since(t);
   t = Clock::now();
   const StableStep st =

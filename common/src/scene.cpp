@@ -1438,14 +1438,14 @@ void Parser::parseOutput(const Entry& section) {
 }
 
 void Parser::parseSolver(const Entry& section) {
-  const MapView m =
-      view(section.value, section.line, "solver",
-           {"analysis", "end_time", "safety_factor", "time_step", "allow_unstable_step",
-            "thickness_points", "support_factor", "rotational_inertia_scaling",
-            "rotational_inertia_margin", "load_steps", "residual_tolerance", "checkpoint_interval",
-            "checkpoint_steps", "hourglass_coefficient", "hourglass_stiffness",
-            "integration_correction", "membrane_hourglass_coefficient", "hourglass_basis"},
-           "the solver controls");
+  const MapView m = view(
+      section.value, section.line, "solver",
+      {"analysis", "end_time", "safety_factor", "time_step", "allow_unstable_step",
+       "thickness_points", "support_factor", "rotational_inertia_scaling",
+       "rotational_inertia_margin", "load_steps", "residual_tolerance", "checkpoint_interval",
+       "checkpoint_steps", "hourglass_coefficient", "hourglass_stiffness", "integration_correction",
+       "membrane_hourglass_coefficient", "hourglass_basis", "membrane_hourglass_curvature"},
+      "the solver controls");
   SolverControls& s = scene_.solver;
   if (const Entry* e = m.find("analysis")) {
     s.analysis = text(*e, m);
@@ -1516,8 +1516,15 @@ void Parser::parseSolver(const Entry& section) {
     if (!(s.membraneHourglassCoefficient >= 0.0 && s.membraneHourglassCoefficient <= 1.0))
       fail(e->line, "solver.membrane_hourglass_coefficient",
            "got " + fmt(s.membraneHourglassCoefficient) +
-               ", expected a number in [0, 1] (the default 0.001 keeps curved thin shells from "
-               "locking; 0.1 is the stiffer control of a flat-plate FE shell)");
+               ", expected a number in [0, 1] (default: hourglass_coefficient)");
+  }
+  if (const Entry* e = m.find("membrane_hourglass_curvature")) {
+    s.membraneHourglassCurvature = number(*e, m);
+    if (!(s.membraneHourglassCurvature >= 0.0))
+      fail(e->line, "solver.membrane_hourglass_curvature",
+           "got " + fmt(s.membraneHourglassCurvature) +
+               ", expected a number >= 0 (0: the membrane hourglass coefficient is the same on "
+               "curved stencils as on flat ones)");
   }
   if (const Entry* e = m.find("hourglass_basis")) {
     s.hourglassBasis = text(*e, m);

@@ -91,7 +91,8 @@ ShellModel::ShellModel(const Scene& sc, const ParticleModel& m) : scene(sc), mod
   forces = std::make_unique<ShellForces>(
       model, points, stressTable, ctl.thicknessPoints, ctl.hourglassCoefficient,
       HourglassVector::kReproducing, ctl.hourglassStiffness == "tangent",
-      HourglassOptions{ctl.membraneHourglassCoefficient, ctl.hourglassBasis == "quadratic"});
+      HourglassOptions{ctl.membraneHourglassCoefficient, ctl.hourglassBasis == "quadratic",
+                       ctl.membraneHourglassCurvature});
   loads = std::make_unique<ExternalLoads>(
       scene.loads, LoadContext{model, points, stressTable, particleTable, *forces, mass});
   constraints = std::make_unique<EssentialConstraints>();

@@ -204,6 +204,7 @@ ShellForces::ShellForces(const ParticleModel& model, const StressPoints& points,
       hourglassVector_(hourglassVector),
       hourglassTangent_(hourglassTangent),
       hgQuadratic_(hourglassOptions.quadraticBasis),
+      hgCurvatureScale_(hourglassOptions.membraneCurvatureScale),
       hourglassQm_(hourglassOptions.membraneCoefficient >= 0.0
                        ? hourglassOptions.membraneCoefficient
                        : hourglassCoefficient) {
@@ -350,7 +351,33 @@ ShellForces::ShellForces(const ParticleModel& model, const StressPoints& points,
       double* k = &hgStiffness_[3 * s];
       hourglassStiffness(1.0, mat.youngsModulus, mat.poissonRatio, mat.shearCorrection, t,
                          points.weight[s], 1.0 / (d1 * d1) + 1.0 / (d2 * d2), k);
-      k[0] *= hourglassQm_;
+      // On a curved stencil the membrane control also resists inextensional bending (the
+      // normal motion of a curved stencil is not a quadratic field in its tangent plane): its
+      // stiffness against the bending one grows as (Δ² κ / t)², and that is what locks thin
+      // curved shells (docs/solver.md). The coefficient is lowered by 1 / (1 + (β Δ² κ / t)²),
+      // κ the larger principal curvature of the stencil (a quadratic fit of ζ), Δ² the cell's
+      // area; flat stencils keep it.
+      double membraneQ = hourglassQm_;
+      if (curved && hgCurvatureScale_ > 0.0) {
+        Eigen::Matrix<double, Eigen::Dynamic, 6> F(e - b, 6);
+        Eigen::VectorXd z(e - b);
+        for (int j = b; j < e; ++j) {
+          const auto& o = stencil[j - b];
+          const double sw = std::sqrt(model.area[table.particle[j]]);
+          const double x = o[0] / d1, y = o[1] / d2;
+          F.row(j - b) << sw, sw * x, sw * y, sw * x * x, sw * x * y, sw * y * y;
+          z[j - b] = sw * o[2];
+        }
+        const Eigen::Matrix<double, 6, 1> c = F.completeOrthogonalDecomposition().solve(z);
+        Eigen::Matrix2d kappa;
+        kappa << 2.0 * c[3] / (d1 * d1), c[4] / (d1 * d2), c[4] / (d1 * d2), 2.0 * c[5] / (d2 * d2);
+        const Eigen::Vector2d ev =
+            Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(kappa).eigenvalues();
+        const double kmax = std::max(std::abs(ev[0]), std::abs(ev[1]));
+        const double r = hgCurvatureScale_ * points.weight[s] * kmax / t;
+        membraneQ /= 1.0 + r * r;
+      }
+      k[0] *= membraneQ;
       k[1] *= hourglassQ_;
       k[2] *= hourglassQ_;
     }

@@ -66,6 +66,8 @@ struct HourglassOptions {
   /// Fit the checkerboard by [1, ξ, η, ξη, ζ, ξ², η²] instead of [1, ξ, η, ξη, ζ], so that
   /// every quadratic field on any stencil is free of hourglass forces.
   bool quadraticBasis = false;
+  /// β of the membrane coefficient's curvature scaling 1 / (1 + (β Δ² κ / t)²); 0 = none.
+  double membraneCurvatureScale = 0.0;
 };
 
 class ShellForces {
@@ -133,6 +135,7 @@ class ShellForces {
   HourglassVector hourglassVector_ = HourglassVector::kReproducing;
   bool hourglassTangent_ = false;  ///< scale the hourglass stiffness by the current tangent
   bool hgQuadratic_ = false;       ///< kReproducing: γ orthogonal to quadratic fields too
+  double hgCurvatureScale_ = 0.0;  ///< β of the membrane coefficient's curvature scaling
   double hourglassQm_ = 0.0;       ///< Q of the membrane hourglass stiffness
   std::vector<int> cornerSlot_;    ///< kCellCorners: 4 per stress point, CSR slot of each corner
   std::vector<double> hgGamma_;    ///< kReproducing: hourglass vector per CSR slot

@@ -168,7 +168,9 @@ struct SolverControls {
   double hourglassCoefficient = 0.1;  ///< Q of the transverse and bending hourglass stiffness
   /// Q of the membrane hourglass stiffness (docs/solver.md, "Hourglass modes": the membrane
   /// part is what locks curved thin shells).
-  double membraneHourglassCoefficient = 0.001;
+  double membraneHourglassCoefficient = -1.0;  ///< < 0: hourglassCoefficient
+  /// β of the curvature scaling of the membrane coefficient, 1 / (1 + (β Δ² κ / t)²); 0 = off.
+  double membraneHourglassCurvature = 10.0;
   /// "quadratic" (default): the hourglass vector leaves every quadratic field free;
   /// "bilinear": only the fields the RK basis reproduces (and the position).
   std::string hourglassBasis = "quadratic";

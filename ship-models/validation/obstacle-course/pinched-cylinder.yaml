@@ -21,4 +21,6 @@ loads:
 output:
   gauges:
     - {name: load_point, position: [300, 0, 300]}
-solver: {analysis: linear_static, end_time: 1.0}
+# support_factor 1.6: curved thin shells (docs/validation.md, "Linear shell obstacle course":
+# at the default 2.0 the pinched cylinder settles 2.6 % flexible and the hemisphere locks more)
+solver: {analysis: linear_static, end_time: 1.0, support_factor: 1.6}

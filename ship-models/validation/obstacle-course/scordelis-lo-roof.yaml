@@ -20,4 +20,6 @@ loads:
 output:
   gauges:
     - {name: free_edge_midspan, position: [25, 16.0697, 19.1511]}
-solver: {analysis: linear_static, end_time: 1.0}
+# support_factor 1.6: curved thin shells (docs/validation.md, "Linear shell obstacle course":
+# at the default 2.0 the pinched cylinder settles 2.6 % flexible and the hemisphere locks more)
+solver: {analysis: linear_static, end_time: 1.0, support_factor: 1.6}
