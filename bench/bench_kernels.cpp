@@ -12,7 +12,7 @@
 #include <vector>
 
 #include "../tests/solver/test_helpers.hpp"
-#include "material.hpp"
+#include "j2.hpp"
 #include "shape_functions.hpp"
 #include "shell_kinematics.hpp"
 #include "shell_state.hpp"

@@ -1,3 +1,6 @@
+# Material models and failure criteria (linked by shiprk_common).
+add_subdirectory(materials)
+
 # shiprk_solver: RKPM shell dynamics. Internal headers in src/ are visible to the tests.
 file(GLOB SHIPRK_SOLVER_SOURCES CONFIGURE_DEPENDS src/*.cpp)
 if(NOT SHIPRK_SOLVER_SOURCES)

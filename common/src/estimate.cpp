@@ -1,6 +1,6 @@
 // Pre-run estimate of memory and output (common/include/shiprk/estimate.hpp).
 //
-// The memory items follow the solver's arrays (solver/src/shell_state.hpp, material.hpp,
+// The memory items follow the solver's arrays (solver/src/shell_state.hpp, material_state.hpp,
 // shape_functions.hpp, analysis.cpp) without including them: shiprk_common does not depend on
 // the solver, so the sizes are restated here and must be revisited when those arrays change.
 #include "shiprk/estimate.hpp"
@@ -14,6 +14,7 @@
 #include <system_error>
 
 #include "shiprk/error.hpp"
+#include "shiprk/material_model.hpp"
 
 namespace shiprk {
 namespace {
@@ -35,9 +36,10 @@ constexpr std::uint64_t kMembershipDoubles = 15;
 // hourglass work and hourglass stiffnesses of the force operator (6), the five cell fields of
 // an output frame; plus component, material and table offset indices.
 constexpr std::uint64_t kStressPointDoubles = 14 + 10 + 6 + 5, kStressPointInts = 3;
-// Per stress point × thickness point: MaterialState (stress, back stress, ε_p, ε̇_p), held in
-// the state and in the force operator's linear state.
-constexpr std::uint64_t kMaterialStateBytes = 12 * kDouble, kMaterialStateCopies = 2;
+// Per stress point × thickness point: the material state (solver/src/material_state.hpp; its
+// size, `stride` doubles, is the materials' own: shiprk/material_model.hpp, materialLayout),
+// held in the state and in the force operator's linear state.
+constexpr std::uint64_t kMaterialStateCopies = 2;
 // Per CSR slot (stress point × neighbour) of the stress-point table: neighbour index, N,
 // ∂N/∂ξ, ∂N/∂η (28 B), and 20 B the neighbour search leaves resident (its per-query lists,
 // freed to the allocator, not to the system): 48 B measured on the cabin (308 000 slots).
@@ -105,7 +107,13 @@ RunEstimate estimateRun(const ParticleModel& m, int thicknessPoints, std::size_t
   std::uint64_t setEntries = 0, strings = 0, textBytes = m.sceneText.size() + m.sceneHash.size();
   for (const auto& [name, ids] : m.particleSets) setEntries += ids.size();
   for (const auto& comp : m.components) textBytes += comp.name.size() + comp.kind.size();
-  for (const auto& mat : m.materials) textBytes += mat.name.size();
+  std::uint64_t parameterDoubles = 0;
+  for (const auto& mat : m.materials) {
+    textBytes += mat.name.size() + mat.type.size() + mat.failure.size();
+    for (const auto& [key, v] : mat.parameters)
+      textBytes += key.size(), parameterDoubles += v.size();
+    for (const auto& [key, v] : mat.failureParameters) textBytes += key.size(), ++parameterDoubles;
+  }
   strings = 2 * m.components.size() + m.materials.size() + 2;
   e.particles = n;
   e.memberships = k;
@@ -116,18 +124,20 @@ RunEstimate estimateRun(const ParticleModel& m, int thicknessPoints, std::size_t
   e.gauges = gauges;
 
   // Model: the same bytes in memory as in the file (positions as x, y, z instead of N×3).
-  const std::uint64_t modelData = n * 4 * kDouble + (n + 1) * kInt + k * (kInt + 4 * kDouble) +
-                                  (c + 1) * kInt + nodes * kInt + c * kInt +
-                                  m.components.size() * (kDouble + kInt) +
-                                  m.materials.size() * 10 * kDouble + setEntries * kInt;
+  const std::uint64_t modelData =
+      n * 4 * kDouble + (n + 1) * kInt + k * (kInt + 4 * kDouble) + (c + 1) * kInt + nodes * kInt +
+      c * kInt + m.components.size() * (kDouble + kInt) +
+      (m.materials.size() * 10 + parameterDoubles) * kDouble + setEntries * kInt;
   e.modelMemory = modelData + textBytes;
   e.neighbours = neighbours;
   e.constraintRows = constraintRows;
   e.particleStateMemory = n * kParticleDoubles * kDouble +
                           k * (kMembershipDoubles * kDouble + kInt) +
                           c * (kStressPointDoubles * kDouble + kStressPointInts * kInt);
+  const std::uint64_t materialStateBytes =
+      static_cast<std::uint64_t>(materialLayout(m.materials).stride) * kDouble;
   e.materialStateMemory =
-      c * static_cast<std::uint64_t>(thicknessPoints) * kMaterialStateBytes * kMaterialStateCopies;
+      c * static_cast<std::uint64_t>(thicknessPoints) * materialStateBytes * kMaterialStateCopies;
   const auto entries = [&](std::uint64_t points) {
     return static_cast<std::uint64_t>(std::ceil(neighbours * static_cast<double>(points)));
   };

@@ -34,6 +34,7 @@
 #include <vector>
 
 #include "shiprk/error.hpp"
+#include "shiprk/material_model.hpp"
 #include "shiprk/results.hpp"
 
 #ifndef SHIPRK_VERSION
@@ -862,6 +863,37 @@ void writeModelGroup(H5Writer& w, const ParticleModel& m) {
       for (std::size_t i = 0; i < m.materials.size(); ++i) values[i] = m.materials[i].*f.member;
       w.doubles(p.get(), where, f.name, values, 0, f.units);
     }
+    // The material model and failure criterion by type (shiprk/material_model.hpp), and their
+    // parameters without a member above, per material i: parameters/i/KEY (a curve as its
+    // x0 y0 x1 y1 … pairs), failure_parameters/i/KEY.
+    std::vector<std::string> types, failures;
+    for (const auto& mat : m.materials) {
+      types.push_back(mat.type);
+      failures.push_back(mat.failure);
+    }
+    w.strings(p.get(), where, "type", types);
+    w.strings(p.get(), where, "failure_type", failures);
+    Hid pp = w.group(p.get(), where, "parameters");
+    Hid fp = w.group(p.get(), where, "failure_parameters");
+    for (std::size_t i = 0; i < m.materials.size(); ++i) {
+      const std::string id = std::to_string(i);
+      Hid pi = w.group(pp.get(), where + "/parameters", id);
+      const MaterialModel* model = findMaterialModel(m.materials[i].type);
+      for (const auto& [key, v] : m.materials[i].parameters) {
+        checkLinkName(key, "material parameter");
+        std::string unit = "1";  // the key's own unit, as its model describes it
+        if (model)
+          for (const MaterialKey& k : model->keys())
+            if (k.name == key && !k.unit.empty()) unit = k.unit;
+        w.doubles(pi.get(), where + "/parameters/" + id, key, v, 0, unit.c_str());
+      }
+      Hid fi = w.group(fp.get(), where + "/failure_parameters", id);
+      for (const auto& [key, v] : m.materials[i].failureParameters) {
+        checkLinkName(key, "failure parameter");
+        w.doubles(fi.get(), where + "/failure_parameters/" + id, key, std::vector<double>{v}, 0,
+                  "1");
+      }
+    }
   }
   {
     Hid p = w.group(g.get(), root, "sets");
@@ -934,6 +966,35 @@ ParticleModel readModelGroup(const H5Reader& r) {
                     std::to_string(values.size()) + " values, expected one per material (" +
                     std::to_string(names.size()) + ")");
       for (std::size_t i = 0; i < names.size(); ++i) m.materials[i].*f.member = values[i];
+    }
+    // Files before the material registry hold J2 materials with the plastic-strain failure.
+    if (r.exists(p.get(), where, "type")) {
+      const auto types = r.strings(p.get(), where, "type");
+      const auto failures = r.strings(p.get(), where, "failure_type");
+      if (types.size() != names.size() || failures.size() != names.size())
+        throw Error(r.path() + ": " + where +
+                    ": type and failure_type need one entry per material (" +
+                    std::to_string(names.size()) + ")");
+      for (std::size_t i = 0; i < names.size(); ++i) {
+        m.materials[i].type = types[i];
+        m.materials[i].failure = failures[i];
+      }
+      Hid pp = r.group(p.get(), where, "parameters");
+      Hid fp = r.group(p.get(), where, "failure_parameters");
+      for (std::size_t i = 0; i < names.size(); ++i) {
+        const std::string id = std::to_string(i);
+        Hid pi = r.group(pp.get(), where + "/parameters", id);
+        for (const auto& key : r.linkNames(pi.get(), where + "/parameters/" + id))
+          m.materials[i].parameters[key] = r.doubles(pi.get(), where + "/parameters/" + id, key, 0);
+        Hid fi = r.group(fp.get(), where + "/failure_parameters", id);
+        for (const auto& key : r.linkNames(fi.get(), where + "/failure_parameters/" + id)) {
+          const auto v = r.doubles(fi.get(), where + "/failure_parameters/" + id, key, 0);
+          if (v.size() != 1)
+            throw Error(r.path() + ": " + where + "/failure_parameters/" + id + "/" + key +
+                        " has " + std::to_string(v.size()) + " values, expected 1");
+          m.materials[i].failureParameters[key] = v[0];
+        }
+      }
     }
   }
   {

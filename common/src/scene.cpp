@@ -23,6 +23,7 @@
 
 #include "shiprk/error.hpp"
 #include "shiprk/load_field.hpp"
+#include "shiprk/material_model.hpp"
 
 namespace shiprk {
 
@@ -477,6 +478,9 @@ class Parser {
   // --- sections ------------------------------------------------------------------------------
   void parseMaterials(const Entry& section);
   Material parseMaterial(const std::string& name, const Node& n, int line);
+  void readMaterialKey(const MaterialKey& k, const Entry& e, const MapView& m, Material& mat,
+                       bool failureKey);
+  void parseFailure(Material& mat, const MapView& m);
   void checkMaterialUnits(const Material& m, const MapView& v);
   std::string materialReference(const Node& v, int line, const std::string& key);
   void parseGeometry(const Entry& section);
@@ -743,15 +747,16 @@ void Parser::parseMaterials(const Entry& section) {
 }
 
 Material Parser::parseMaterial(const std::string& name, const Node& n, int line) {
-  const MapView m =
-      view(n, line, "materials." + name,
-           {"base", "E", "nu", "density", "yield_stress", "hardening", "kinematic_hardening",
-            "cowper_symonds", "failure_strain", "shear_correction"},
-           "a material");
+  const std::string path = "materials." + name;
+  // The model (type:, else the base's, else j2) decides which keys are allowed, so it is read
+  // before the keys are checked.
   Material mat;
   bool based = false;
-  if (const Entry* e = m.find("base")) {
-    const std::string base = text(*e, m);
+  const Node typeNode = n.IsMap() ? n["type"] : Node();
+  const Node baseNode = n.IsMap() ? n["base"] : Node();
+  if (baseNode) {
+    const int bl = lineOf(baseNode) > 0 ? lineOf(baseNode) : line;
+    const std::string base = text(baseNode, bl, path + ".base");
     if (auto b = builtinMaterial(base)) {
       mat = *b;
     } else if (scene_.materials.count(base)) {
@@ -760,12 +765,31 @@ Material Parser::parseMaterial(const std::string& name, const Node& n, int line)
       std::vector<std::string> names = builtinNames();
       for (const auto& [k, v] : scene_.materials) names.push_back(k);
       names.insert(names.end(), brokenMaterials_.begin(), brokenMaterials_.end());
-      fail(e->line, m.keyPath("base"),
+      fail(bl, path + ".base",
            "unknown material '" + base + "', " + didYouMean(base, names) +
                "expected a built-in material (" + join(builtinNames()) + ") or one defined above");
     }
     based = true;
   }
+  std::vector<std::string> typeNames;
+  for (const MaterialModel* mm : materialModels()) typeNames.push_back(mm->type());
+  if (typeNode) {
+    const int tl = lineOf(typeNode) > 0 ? lineOf(typeNode) : line;
+    const std::string type = text(typeNode, tl, path + ".type");
+    if (!findMaterialModel(type))
+      fail(tl, path + ".type",
+           "unknown material type '" + type + "', " + didYouMean(type, typeNames) +
+               "expected one of " + join(typeNames) + " (docs/material.md)");
+    if (type != mat.type) {
+      mat.type = type;
+      mat.parameters.clear();  // the base's model parameters belong to its own model
+    }
+  }
+  const MaterialModel& model = *findMaterialModel(mat.type);
+  std::vector<std::string> allowed = {"base",    "type",           "E",       "nu",
+                                      "density", "failure_strain", "failure", "shear_correction"};
+  for (const MaterialKey& k : model.keys()) allowed.push_back(k.name);
+  const MapView m = view(n, line, path, allowed, "a material");
   mat.name = name;
   struct Req {
     const char* key;
@@ -784,39 +808,142 @@ Material Parser::parseMaterial(const std::string& name, const Node& n, int line)
            "Poisson's ratio " + fmt(mat.poissonRatio) + " is outside (-1, 0.5), expected e.g. 0.3");
   }
   if (const Entry* e = m.find("density")) mat.density = positive(*e, m, "kg/m^3");
-  if (const Entry* e = m.find("yield_stress")) mat.yieldStress = positive(*e, m, "Pa");
-  if (const Entry* e = m.find("hardening")) mat.isotropicHardening = nonNegative(*e, m, "Pa");
-  if (const Entry* e = m.find("kinematic_hardening"))
-    mat.kinematicHardening = nonNegative(*e, m, "Pa");
-  if (const Entry* e = m.find("failure_strain")) mat.failureStrain = nonNegative(*e, m);
   if (const Entry* e = m.find("shear_correction")) {
     mat.shearCorrection = positive(*e, m);
     if (mat.shearCorrection > 1.0)
       fail(e->line, m.keyPath("shear_correction"),
            "must be in (0, 1], got " + fmt(mat.shearCorrection) + ", expected 5/6 = 0.8333");
   }
-  if (const Entry* e = m.find("cowper_symonds")) {
-    if (e->value.IsScalar() && (e->value.Scalar() == "none" || e->value.Scalar() == "off")) {
-      mat.cowperSymondsC = mat.cowperSymondsP = 0.0;
-    } else {
-      const MapView cs = view(e->value, e->line, m.keyPath("cowper_symonds"), {"C", "p"},
-                              "a map {C: 1/s, p: exponent} or none");
-      for (const char* k : {"C", "p"})
-        if (!cs.find(k))
-          fail(cs.line, cs.keyPath(k),
-               std::string("missing required key, expected ") +
-                   (k[0] == 'C' ? "C in 1/s (e.g. 40.4)" : "the exponent p (e.g. 5)"));
-      mat.cowperSymondsC = positive(*cs.find("C"), cs, "1/s");
-      mat.cowperSymondsP = positive(*cs.find("p"), cs);
+  // The model's own keys, as its description says (shiprk/material_model.hpp).
+  for (const MaterialKey& k : model.keys()) {
+    const Entry* e = m.find(k.name);
+    if (!e) {
+      if (k.required && !(k.member ? false : mat.parameters.count(k.name)))
+        fail(m.line, m.keyPath(k.name),
+             "missing required key for a '" + mat.type + "' material, expected " + k.doc);
+      continue;
     }
+    readMaterialKey(k, *e, m, mat, false);
   }
+  parseFailure(mat, m);
   const Entry* ys = m.find("yield_stress");
   if (!mat.isElastic() && mat.yieldStress > mat.youngsModulus)
     fail(ys ? ys->line : m.line, m.keyPath("yield_stress"),
          "yield stress " + fmt(mat.yieldStress) + " Pa exceeds Young's modulus " +
              fmt(mat.youngsModulus) + " Pa, expected both in Pa (yield_stress << E)");
   checkMaterialUnits(mat, m);
+  // The model's and the criterion's own checks (curve shapes, parameter ranges).
+  try {
+    validateMaterialModel(mat);
+  } catch (const Error& err) {
+    fail(m.line, path, err.what());
+  }
   return mat;
+}
+
+void Parser::readMaterialKey(const MaterialKey& k, const Entry& e, const MapView& m, Material& mat,
+                             bool failureKey) {
+  const auto store = [&](double x) {
+    if (k.member)
+      mat.*k.member = x;
+    else if (failureKey)
+      mat.failureParameters[k.name] = x;
+    else
+      mat.parameters[k.name] = {x};
+  };
+  switch (k.kind) {
+    case MaterialKeyKind::kPositive:
+      store(positive(e, m, k.unit));
+      break;
+    case MaterialKeyKind::kNonNegative:
+      store(nonNegative(e, m, k.unit));
+      break;
+    case MaterialKeyKind::kCowperSymonds:
+      if (e.value.IsScalar() && (e.value.Scalar() == "none" || e.value.Scalar() == "off")) {
+        mat.cowperSymondsC = mat.cowperSymondsP = 0.0;
+      } else {
+        const MapView cs = view(e.value, e.line, m.keyPath(k.name), {"C", "p"},
+                                "a map {C: 1/s, p: exponent} or none");
+        for (const char* c : {"C", "p"})
+          if (!cs.find(c))
+            fail(cs.line, cs.keyPath(c),
+                 std::string("missing required key, expected ") +
+                     (c[0] == 'C' ? "C in 1/s (e.g. 40.4)" : "the exponent p (e.g. 5)"));
+        mat.cowperSymondsC = positive(*cs.find("C"), cs, "1/s");
+        mat.cowperSymondsP = positive(*cs.find("p"), cs);
+      }
+      break;
+    case MaterialKeyKind::kCurve: {
+      const std::string key = m.keyPath(k.name);
+      if (!e.value.IsSequence() || e.value.size() == 0)
+        fail(e.line, key,
+             "expected a list of [x, y] pairs (" + k.doc + "), got " + describe(e.value));
+      std::vector<double> flat;
+      for (std::size_t i = 0; i < e.value.size(); ++i) {
+        const int l = lineOf(e.value[i]) > 0 ? lineOf(e.value[i]) : e.line;
+        const auto xy = numbers(e.value[i], l, key + "[" + std::to_string(i) + "]", 2, k.unit);
+        if (i > 0 && !(xy[0] > flat[flat.size() - 2]))
+          fail(l, key + "[" + std::to_string(i) + "]",
+               "x = " + fmt(xy[0]) + " does not increase, expected strictly increasing x (" +
+                   k.doc + ")");
+        flat.insert(flat.end(), xy.begin(), xy.end());
+      }
+      mat.parameters[k.name] = flat;
+      break;
+    }
+  }
+}
+
+void Parser::parseFailure(Material& mat, const MapView& m) {
+  const Entry* fs = m.find("failure_strain");
+  const Entry* fb = m.find("failure");
+  if (fs && fb)
+    fail(fb->line, m.keyPath("failure"),
+         "both failure_strain and failure are given, expected one (failure_strain: X is "
+         "failure: {type: plastic_strain, strain: X})");
+  if (fs) {  // today's spelling: the plastic_strain criterion (0 = none)
+    mat.failureStrain = nonNegative(*fs, m);
+    mat.failure.clear();
+    mat.failureParameters.clear();
+    return;
+  }
+  if (!fb) return;
+  std::vector<std::string> names;
+  for (const FailureCriterion* c : failureCriteria()) names.push_back(c->type());
+  mat.failureParameters.clear();
+  mat.failureStrain = 0.0;
+  if (fb->value.IsScalar() && (fb->value.Scalar() == "none" || fb->value.Scalar() == "off")) {
+    mat.failure = "none";
+    return;
+  }
+  const Node typeNode = fb->value.IsMap() ? fb->value["type"] : Node();
+  if (!typeNode)
+    fail(fb->line, m.keyPath("failure"),
+         "expected a map {type: " + join(names) + ", ...} or none, got " + describe(fb->value));
+  const int tl = lineOf(typeNode) > 0 ? lineOf(typeNode) : fb->line;
+  const std::string type = text(typeNode, tl, m.keyPath("failure") + ".type");
+  const FailureCriterion* c = findFailureCriterion(type);
+  if (!c)
+    fail(tl, m.keyPath("failure") + ".type",
+         "unknown failure type '" + type + "', " + didYouMean(type, names) + "expected one of " +
+             join(names) + " (docs/material.md)");
+  std::vector<std::string> allowed = {"type"};
+  for (const MaterialKey& k : c->keys()) allowed.push_back(k.name);
+  const MapView f = view(fb->value, fb->line, m.keyPath("failure"), allowed, "a failure criterion");
+  mat.failure = type;
+  for (const MaterialKey& k : c->keys()) {
+    const Entry* e = f.find(k.name);
+    if (!e) {
+      if (k.required)
+        fail(f.line, f.keyPath(k.name),
+             "missing required key for failure type '" + type + "', expected " + k.doc);
+      if (!k.member) mat.failureParameters[k.name] = k.defaultValue;
+      continue;
+    }
+    readMaterialKey(k, *e, f, mat, true);
+  }
+  // Every failed point has reached this plastic strain: the post stage's damage threshold.
+  mat.failureStrain = c->threshold(mat);
 }
 
 void Parser::checkMaterialUnits(const Material& mat, const MapView& m) {

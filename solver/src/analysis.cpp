@@ -16,6 +16,7 @@
 #include "erosion.hpp"
 #include "integration_correction.hpp"
 #include "integrator.hpp"
+#include "j2.hpp"
 #include "shiprk/error.hpp"
 
 #ifndef SHIPRK_VERSION
@@ -377,25 +378,25 @@ void RunOutput::frame(const ShellState& state, const std::vector<double>& veloci
   // Mid-surface point: ζ = 0 for odd n_z; for even n_z the larger of the two nearest.
   const int g0 = (nz - 1) / 2, g1 = nz / 2;
   for (std::size_t s = 0; s < ns; ++s) {
-    const MaterialState* ms = &state.material[s * nz];
+    const auto ms = [&](int g) { return state.material[s * nz + g]; };
     const Material& mat = shell_.forces->material(s);
     double pmax = 0.0, smax = 0.0;
     for (int g = 0; g < nz; ++g) {
-      pmax = std::max(pmax, ms[g].plasticStrain);
-      smax = std::max(smax, misesStress(ms[g].stress));
+      pmax = std::max(pmax, ms(g).plasticStrain);
+      smax = std::max(smax, misesStress(ms(g).stress));
     }
     f.plasticStrainMax[s] = pmax;
-    f.plasticStrainMid[s] = std::max(ms[g0].plasticStrain, ms[g1].plasticStrain);
+    f.plasticStrainMid[s] = std::max(ms(g0).plasticStrain, ms(g1).plasticStrain);
     // A torn (eroded) point carries no stress; its stored stress is the last before tearing.
-    if (isEroded(mat, state.material, s, nz)) {
+    if (shell_.forces->isEroded(state, s)) {
       f.misesMax[s] = f.misesMid[s] = f.thicknessStrain[s] = 0.0;
       continue;
     }
     f.misesMax[s] = smax;
-    f.misesMid[s] = std::max(misesStress(ms[g0].stress), misesStress(ms[g1].stress));
+    f.misesMid[s] = std::max(misesStress(ms(g0).stress), misesStress(ms(g1).stress));
     // Elastic estimate with σ33 = 0: ε33 = −ν/(1−ν)(ε11+ε22) = −ν(σ11+σ22)/E.
-    const double s11 = 0.5 * (ms[g0].stress[0] + ms[g1].stress[0]);
-    const double s22 = 0.5 * (ms[g0].stress[1] + ms[g1].stress[1]);
+    const double s11 = 0.5 * (ms(g0).stress[0] + ms(g1).stress[0]);
+    const double s22 = 0.5 * (ms(g0).stress[1] + ms(g1).stress[1]);
     f.thicknessStrain[s] = -mat.poissonRatio * (s11 + s22) / mat.youngsModulus;
   }
   f.particlePlasticStrainMax.assign(n, 0.0);
@@ -466,8 +467,7 @@ namespace {
 /// resultants (in torn stress points, which keep theirs as dissipated, and in live ones, by
 /// component) and the rest, dissipated by the tangent-scaled loading. Empty without hourglass
 /// work. It answers "which points hold the hourglass energy" (docs/ship-models.md, warship).
-std::string hourglassBreakdown(const ShellModel& shell, const ShellState& state, double work,
-                               int nz) {
+std::string hourglassBreakdown(const ShellModel& shell, const ShellState& state, double work) {
   std::vector<double> perPoint;
   const double stored = shell.forces->hourglassStoredEnergy(state, &perPoint);
   if (!(std::abs(work) > 0.0) || !(stored > 0.0)) return "";
@@ -475,7 +475,7 @@ std::string hourglassBreakdown(const ShellModel& shell, const ShellState& state,
   std::vector<std::pair<double, int>> byComp(shell.model.components.size());
   for (std::size_t c = 0; c < byComp.size(); ++c) byComp[c] = {0.0, static_cast<int>(c)};
   for (std::size_t s = 0; s < perPoint.size(); ++s) {
-    if (isEroded(shell.forces->material(s), state.material, s, nz))
+    if (shell.forces->isEroded(state, s))
       eroded += perPoint[s];
     else
       byComp[shell.points.component[s]].first += perPoint[s];
@@ -547,7 +547,7 @@ std::string deformedStateFindings(const ShellModel& shell, const ShellState& sta
   std::size_t rs = 0;
   for (std::size_t s = 0; s < shell.points.size(); ++s)
     for (int g = 0; g < nz; ++g) {
-      const double r = state.material[s * nz + g].plasticStrain;
+      const double r = state.material.plasticStrain(s * nz + g);
       if (r > rmax || !std::isfinite(r)) {
         rmax = r;
         rs = s;
@@ -813,13 +813,11 @@ RunInfo runAnalysis(const Scene& scene, const ParticleModel& model, const RunOpt
   ShellState state;
   state.initialise(model, shell.points.size(), ctl.thicknessPoints);
   // Eroded (torn) stress points, counted for the progress lines when a material can fail.
-  bool canFail = false;
-  for (const auto& m : model.materials) canFail = canFail || m.failureStrain > 0.0;
+  const bool canFail = shell.forces->canFail();
   auto erodedNote = [&]() -> std::string {
     if (!canFail) return "";
     std::size_t n = 0;
-    for (std::size_t s = 0; s < shell.points.size(); ++s)
-      n += isEroded(shell.forces->material(s), state.material, s, ctl.thicknessPoints);
+    for (std::size_t s = 0; s < shell.points.size(); ++s) n += shell.forces->isEroded(state, s);
     return std::to_string(n) + " stress points eroded";
   };
   if (quasi) {
@@ -1039,8 +1037,7 @@ RunInfo runAnalysis(const Scene& scene, const ParticleModel& model, const RunOpt
     std::filesystem::remove(cpPath + ".tmp", ec);  // left by a run killed while writing one
     if (!output.spoolDir().empty()) std::filesystem::remove_all(output.spoolDir(), ec);
   }
-  if (const std::string h = hourglassBreakdown(shell, state, e.hourglass, ctl.thicknessPoints);
-      !h.empty())
+  if (const std::string h = hourglassBreakdown(shell, state, e.hourglass); !h.empty())
     output.progress(h);
   output.progress("done: " + std::to_string(nsteps) + " steps in " + clock(info.wallSeconds) +
                   ", energy imbalance " + num(100.0 * info.energyImbalance) + "%" +

@@ -17,11 +17,9 @@ namespace {
 
 constexpr const char* kContent = "explicit-state";
 
-// The material states are written as the doubles they are made of.
-static_assert(std::is_trivially_copyable_v<MaterialState> &&
-                  sizeof(MaterialState) == 12 * sizeof(double),
-              "MaterialState must stay 12 doubles for checkpoints (add the new fields here)");
-constexpr std::size_t kMaterialDoubles = sizeof(MaterialState) / sizeof(double);
+// The material states are written as the doubles they are made of: `stride` per thickness
+// point (material_state.hpp; the layout follows from the model's materials through the registry,
+// and the model hash covers the materials' types and parameters).
 
 class Fnv {
  public:
@@ -82,7 +80,17 @@ enum Real {
   kHourglass,
   kReals
 };
-enum Int { kStep, kSteps, kFrames, kParticles, kMemberships, kMaterialPoints, kGauges, kInts };
+enum Int {
+  kStep,
+  kSteps,
+  kFrames,
+  kParticles,
+  kMemberships,
+  kMaterialPoints,
+  kGauges,
+  kMaterialStride,
+  kInts
+};
 
 struct HistoryArray {
   const char* name;
@@ -148,6 +156,16 @@ std::string modelFingerprint(const ParticleModel& m) {
                      mat.isotropicHardening, mat.kinematicHardening, mat.cowperSymondsC,
                      mat.cowperSymondsP, mat.failureStrain, mat.shearCorrection})
       h.value(v);
+    h.text(mat.type);
+    h.text(mat.failure);
+    for (const auto& [key, values] : mat.parameters) {
+      h.text(key);
+      h.array(values);
+    }
+    for (const auto& [key, value] : mat.failureParameters) {
+      h.text(key);
+      h.value(value);
+    }
   }
   for (const auto& [name, ids] : m.particleSets) {
     h.text(name);
@@ -190,13 +208,14 @@ void writeCheckpoint(const std::string& path, const Scene& scene, const std::str
   ints[kMemberships] = static_cast<std::int64_t>(s.fiber.size() / 3);
   ints[kMaterialPoints] = static_cast<std::int64_t>(s.material.size());
   ints[kGauges] = static_cast<std::int64_t>(h.gaugeDisplacement.size());
+  ints[kMaterialStride] = s.material.stride();
   w.integers("loop_int", ints);
   w.doubles("x", s.x.data(), s.x.size());
   w.doubles("v", s.v.data(), s.v.size());
   w.doubles("omega", s.omega.data(), s.omega.size());
   w.doubles("fiber", s.fiber.data(), s.fiber.size());
   w.doubles("fiber_prev", s.fiberPrev.data(), s.fiberPrev.size());
-  w.doubles("material", s.material.data(), s.material.size() * kMaterialDoubles);
+  w.doubles("material", s.material.data().data(), s.material.data().size());
   w.doubles("hourglass", s.hourglass.data(), s.hourglass.size());
   w.doubles("fext", fext.data(), fext.size());
   w.doubles("mext", mext.data(), mext.size());
@@ -261,10 +280,11 @@ LoopState readCheckpoint(const std::string& path, const Scene& scene, const std:
   if (ints[kParticles] != static_cast<std::int64_t>(s.x.size() / 3) ||
       ints[kMemberships] != static_cast<std::int64_t>(s.fiber.size() / 3) ||
       ints[kMaterialPoints] != static_cast<std::int64_t>(s.material.size()) ||
-      ints[kGauges] != static_cast<std::int64_t>(output.history.gaugeDisplacement.size()))
+      ints[kGauges] != static_cast<std::int64_t>(output.history.gaugeDisplacement.size()) ||
+      ints[kMaterialStride] != s.material.stride())
     throw Error(path +
                 ": the checkpoint's sizes (particles, memberships, material points, "
-                "gauges) differ from this run's");
+                "gauges, material state per point) differ from this run's");
   // step == nsteps: every step was done and only the results were left to write.
   if (ints[kStep] < 1 || ints[kStep] > nsteps || ints[kFrames] < 1)
     throw Error(path + ": step " + std::to_string(ints[kStep]) + " and " +
@@ -275,7 +295,7 @@ LoopState readCheckpoint(const std::string& path, const Scene& scene, const std:
   r.doubles("omega", s.omega.data(), s.omega.size());
   r.doubles("fiber", s.fiber.data(), s.fiber.size());
   r.doubles("fiber_prev", s.fiberPrev.data(), s.fiberPrev.size());
-  r.doubles("material", s.material.data(), s.material.size() * kMaterialDoubles);
+  r.doubles("material", s.material.data().data(), s.material.data().size());
   r.doubles("hourglass", s.hourglass.data(), s.hourglass.size());
   fext.resize(s.x.size());
   mext.resize(s.x.size());

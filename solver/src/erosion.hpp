@@ -1,5 +1,6 @@
-// Erosion (tearing): a stress point whose every thickness point has reached the material's
-// failure strain carries no force from then on.
+// Erosion (tearing): a stress point whose every thickness point has failed by its material's
+// failure criterion (shiprk/material_model.hpp, FailureCriterion; solver/materials/failure_*.cpp)
+// carries no force from then on.
 //
 // Why this rule. Without it a blast that tears the plating in reality (the seed's warship: a
 // 5.0 m × 2.67 m hole) stretches the cells until they invert and the run stops. Removing a
@@ -7,29 +8,70 @@
 // Requiring *all* thickness points (not the outer fibre alone) erodes where the section tears
 // through, not where a plastic hinge only bends it: bending alone never erodes.
 //
-// No state of its own: the predicate reads the accumulated plastic strains, which stop growing
-// once the point is eroded (it is skipped), so it stays true, and checkpoints and restarts
-// carry it without a new field.
+// No state of its own: the predicate reads the thickness points' states (plastic strain, the
+// criterion's history such as RTCL's damage), which stop changing once the point is eroded (it
+// is skipped), so it stays true, and checkpoints and restarts carry it without a new field.
 #pragma once
 
 #include <cmath>
 #include <cstddef>
 #include <vector>
 
-#include "material.hpp"
+#include "material_state.hpp"
+#include "shiprk/material_model.hpp"
 #include "shiprk/model.hpp"
 
 namespace shiprk {
 
-/// True when material `mat` has a failure strain and every thickness point of stress point s
-/// (states material[s·nz … s·nz + nz − 1]) has reached it.
-inline bool isEroded(const Material& mat, const std::vector<MaterialState>& material, std::size_t s,
-                     int nz) {
-  if (!(mat.failureStrain > 0.0)) return false;
+/// What the erosion test needs of one stress point: its material and criterion (nullptr: it
+/// cannot fail), the criterion's parameters and history slot, the shell thickness and the
+/// element length (the stress point's local spacing).
+struct PointFailure {
+  const Material* material = nullptr;
+  const FailureCriterion* criterion = nullptr;
+  const double* parameters = nullptr;
+  int historySlot = kHistorySlot;
+  double thickness = 0.0, length = 0.0;
+
+  FailurePoint point(const double* p, double plasticStrainIncrement = 0.0) const {
+    FailurePoint f;
+    f.stress = p + kStressSlot;
+    f.plasticStrain = p[kPlasticStrainSlot];
+    f.plasticStrainIncrement = plasticStrainIncrement;
+    f.thickness = thickness;
+    f.length = length;
+    f.parameters = parameters;
+    return f;
+  }
+  /// Has thickness point p (its state, stride doubles) failed?
+  bool failed(const double* p) const {
+    return criterion && criterion->failed(*material, point(p), p + historySlot);
+  }
+};
+
+/// True when stress point s (states s·nz … s·nz + nz − 1) can fail and every one of its
+/// thickness points has failed.
+inline bool isEroded(const PointFailure& f, const MaterialStates& states, std::size_t s, int nz) {
+  if (!f.criterion) return false;
   for (int g = 0; g < nz; ++g)
-    if (material[s * static_cast<std::size_t>(nz) + g].plasticStrain < mat.failureStrain)
-      return false;
+    if (!f.failed(states.point(s * static_cast<std::size_t>(nz) + g))) return false;
   return true;
+}
+
+/// The same for a material on its own (tests): the failure history follows the material's
+/// model history, thickness and length as given.
+inline bool isEroded(const Material& mat, const MaterialStates& states, std::size_t s, int nz,
+                     double thickness = 0.0, double length = 0.0) {
+  PointFailure f;
+  f.material = &mat;
+  f.criterion = failureCriterionOf(mat);
+  if (!f.criterion) return false;
+  const std::vector<double> parameters = failureParameterValues(mat, *f.criterion);
+  f.parameters = parameters.data();
+  f.historySlot = kHistorySlot + materialModelOf(mat).historySize();
+  f.thickness = thickness;
+  f.length = length;
+  return isEroded(f, states, s, nz);
 }
 
 /// Area ratio of a stress point's lamina, current over reference: (a1 × a2) · ŷ, a1, a2 the

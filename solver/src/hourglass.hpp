@@ -35,7 +35,7 @@
 // deformation, while the stresses it stands for are capped by the yield surface, so the control
 // resists plastic flow that the material itself does not resist. We approximate C_t at each
 // thickness point g by a scalar, C_t ≈ φ_g C with φ_g = E_t/E, E_t the uniaxial tangent modulus of
-// the step just taken:
+// the step just taken (each material model reports its own φ_g; the j2 model's):
 //
 //   φ_g = 1                      (elastic step, or unloading)
 //   φ_g = H/(E + H), H = Ep + H′ (plastic step: the slope E H/(E + H) of a uniaxial test;
@@ -260,13 +260,8 @@ struct HourglassMomentFree {
 struct HourglassTangent {
   double membraneWeight = 0.0, membraneSum = 0.0, bendingWeight = 0.0, bendingSum = 0.0;
 
-  /// φ_g of a thickness point after a step: 1 if the step was elastic, H/(E + H) with
-  /// H = Ep + H′ if it was plastic.
-  static double ratio(const Material& m, bool plasticStep) {
-    if (!plasticStep) return 1.0;
-    const double H = m.isotropicHardening + m.kinematicHardening;
-    return H / (m.youngsModulus + H);
-  }
+  // φ_g of a thickness point after a step is the material's own (MaterialModel::update,
+  // MaterialBatch::tangentRatio; shiprk/material_model.hpp): for j2 the ratio above.
   /// Thickness point at ζ ∈ [−1, 1] with Gauss weight w and ratio φ.
   void add(double zeta, double weight, double phi) {
     membraneWeight += weight;

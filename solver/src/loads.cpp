@@ -60,13 +60,11 @@ class SurfaceLoad : public Load {
   void add(double t, const ShellState& state, std::vector<double>& force,
            std::vector<double>&) const override {
     const auto& tab = ctx_.stressTable;
-    const int nz = ctx_.forces.thicknessPoints();
     for (const int s : cells_) {
       // A torn (eroded) cell takes no pressure: the plating there is gone and the water goes
       // through. Its particles are no longer held together by it, so its "current area" (from
       // the particles' positions) can grow without bound as they fly apart.
-      if (!state.material.empty() && isEroded(ctx_.forces.material(s), state.material, s, nz))
-        continue;
+      if (!state.material.empty() && ctx_.forces.isEroded(state, s)) continue;
       double t1[3], t2[3], na[3], xs[3] = {0, 0, 0};
       ctx_.forces.tangents(state.x, s, t1, t2);
       for (int j = tab.offset[s]; j < tab.offset[s + 1]; ++j)

@@ -210,11 +210,27 @@ ShellForces::ShellForces(const ParticleModel& model, const StressPoints& points,
   const std::size_t nslots = table.particle.size();
   slotMember_.resize(nslots);
   pointMaterial_.resize(ns);
+  pointThickness_.resize(ns);
+  // The materials' models and failure criteria (registry), validated once here: the time loop
+  // calls them without checks.
+  const MaterialLayout layout = materialLayout(model.materials);
+  runtime_.resize(model.materials.size());
+  for (std::size_t i = 0; i < model.materials.size(); ++i) {
+    const Material& m = model.materials[i];
+    validateMaterialModel(m);
+    MaterialRuntime& r = runtime_[i];
+    r.model = &materialModelOf(m);
+    r.criterion = failureCriterionOf(m);
+    if (r.criterion) r.failureParameters = failureParameterValues(m, *r.criterion);
+    r.failureSlot = layout.failureSlot[i];
+    r.failureUpdates = r.criterion && r.criterion->historySize() > 0;
+  }
   for (std::size_t s = 0; s < ns; ++s) {
     const int c = points.component[s];
     pointMaterial_[s] = model.components[c].material;
     if (pointMaterial_[s] < 0 || pointMaterial_[s] >= static_cast<int>(model.materials.size()))
       throw Error("solver: component '" + model.components[c].name + "' has no material");
+    pointThickness_[s] = model.components[c].thickness;
     for (int j = table.offset[s]; j < table.offset[s + 1]; ++j) {
       const int k = model.membership(table.particle[j], c);
       if (k < 0)
@@ -459,14 +475,15 @@ void ShellForces::evaluate(Mode mode, ShellState& state, double dt, std::vector<
     const Material& mat = model_.materials[pointMaterial_[s]];
     // An eroded (torn) point carries nothing, like a degenerate one (erosion.hpp). The linear
     // mode (stable step, at the start) has no material states.
-    bool ok = !(!linear && isEroded(mat, state.material, s, nz)) && frame(a1, a2, q) &&
+    const PointFailure pf = pointFailure(s);
+    bool ok = !(!linear && shiprk::isEroded(pf, state.material, s, nz)) && frame(a1, a2, q) &&
               frame(am1, am2, qm);
-    if (ok && !linear && mat.failureStrain > 0.0 && distortedBeyondRepair(a1, a2, c0)) {
-      // Collapsed, inverted or torn apart before the plastic strain says so (erosion.hpp):
-      // marked as failed through its plastic strains, so that the predicate holds from now on.
+    if (ok && !linear && pf.criterion && distortedBeyondRepair(a1, a2, c0)) {
+      // Collapsed, inverted or torn apart before the criterion says so (erosion.hpp): marked
+      // as failed (FailureCriterion::markFailed), so that the predicate holds from now on.
       for (int g = 0; g < nz; ++g) {
-        double& r = state.material[s * nz + g].plasticStrain;
-        r = std::max(r, mat.failureStrain);
+        double* p = state.material.point(s * nz + g);
+        pf.criterion->markFailed(mat, pf.point(p), p[kPlasticStrainSlot], p + pf.historySlot);
       }
       ok = false;
     }
@@ -475,9 +492,15 @@ void ShellForces::evaluate(Mode mode, ShellState& state, double dt, std::vector<
     double Pb[3][3] = {{0, 0, 0}, {0, 0, 0}, {0, 0, 0}};
     double work = 0.0, plastic = 0.0;
     HourglassTangent hgTangent;  // current-tangent scaling of the hourglass stiffness
+    // Strain increments of all thickness points in the mid configuration, one material update
+    // for the batch (shiprk/material_model.hpp), then the forces in the end configuration.
+    double de[5 * kMaxThicknessPoints], dvm[kMaxThicknessPoints];
+    double old[5 * kMaxThicknessPoints], rOld[kMaxThicknessPoints];
+    bool plasticStep[kMaxThicknessPoints];
+    double plasticWork[kMaxThicknessPoints], phi[kMaxThicknessPoints];
     for (int g = 0; g < nz && ok; ++g) {
       const double z = rule_.zeta[g], wg = rule_.weight[g] * ws;
-      double j0[3], j1[3], inv[3][3], D[3][3];
+      double inv[3][3], D[3][3];
       // Strain rate in the mid configuration: L = V Jm⁻¹.
       double mj0[3], mj1[3];
       for (int d = 0; d < 3; ++d) {
@@ -504,35 +527,62 @@ void ShellForces::evaluate(Mode mode, ShellState& state, double dt, std::vector<
       for (int r = 0; r < 3; ++r)
         for (int c = 0; c < 3; ++c)
           Dl[r][c] = qD[r][0] * qm[c][0] + qD[r][1] * qm[c][1] + qD[r][2] * qm[c][2];
-      const double de[5] = {dt * Dl[0][0], dt * Dl[1][1], 2.0 * dt * Dl[0][1], 2.0 * dt * Dl[0][2],
-                            2.0 * dt * Dl[1][2]};
-      double sl[5];
-      const double dvm = detm * wg;
-      if (linear) {
-        elasticStress(mat, de, sl);
-      } else {
-        MaterialState& ms = state.material[s * nz + g];
-        double old[5];
-        for (int c = 0; c < 5; ++c) old[c] = ms.stress[c];
-        ReturnMapInfo info;
-        try {
-          info = returnMap(mat, de, dt, ms);
-        } catch (const std::exception& ex) {
-          // An exception may not leave an OpenMP region: keep the lowest failing point.
+      double* eps = &de[5 * g];
+      eps[0] = dt * Dl[0][0];
+      eps[1] = dt * Dl[1][1];
+      eps[2] = 2.0 * dt * Dl[0][1];
+      eps[3] = 2.0 * dt * Dl[0][2];
+      eps[4] = 2.0 * dt * Dl[1][2];
+      dvm[g] = detm * wg;
+    }
+    if (ok && !linear) {
+      const MaterialRuntime& rt = runtime_[pointMaterial_[s]];
+      double* first = state.material.point(s * nz);
+      const int stride = state.material.stride();
+      for (int g = 0; g < nz; ++g) {
+        const double* p = first + static_cast<std::size_t>(g) * stride;
+        for (int c = 0; c < 5; ++c) old[5 * g + c] = p[kStressSlot + c];
+        rOld[g] = p[kPlasticStrainSlot];
+      }
+      MaterialBatch batch;
+      batch.count = nz;
+      batch.stride = stride;
+      batch.dt = dt;
+      batch.strain = de;
+      batch.state = first;
+      batch.plastic = plasticStep;
+      batch.plasticWork = plasticWork;
+      batch.tangentRatio = phi;
+      if (!rt.model->update(mat, batch)) {
+        // No exception may leave an OpenMP region: keep the lowest failing point.
 #pragma omp critical(shiprk_shell_failure)
-          if (failedPoint < 0 || static_cast<long>(s) < failedPoint) {
-            failedPoint = static_cast<long>(s);
-            failure = ex.what();
-          }
-          continue;
+        if (failedPoint < 0 || static_cast<long>(s) < failedPoint) {
+          failedPoint = static_cast<long>(s);
+          failure = batch.message;
         }
+        ok = false;
+      } else if (rt.criterion && rt.failureUpdates) {
+        for (int g = 0; g < nz; ++g) {
+          double* p = first + static_cast<std::size_t>(g) * stride;
+          rt.criterion->update(mat, pf.point(p, p[kPlasticStrainSlot] - rOld[g]),
+                               p + rt.failureSlot);
+        }
+      }
+    }
+    for (int g = 0; g < nz && ok; ++g) {
+      const double z = rule_.zeta[g], wg = rule_.weight[g] * ws;
+      double j0[3], j1[3], inv[3][3];
+      double sl[5];
+      if (linear) {
+        elasticStress(mat, &de[5 * g], sl);
+      } else {
+        const double* ms = state.material.point(s * nz + g) + kStressSlot;
         for (int c = 0; c < 5; ++c) {
-          sl[c] = ms.stress[c];
-          work += 0.5 * (old[c] + sl[c]) * de[c] * dvm;
+          sl[c] = ms[c];
+          work += 0.5 * (old[5 * g + c] + sl[c]) * de[5 * g + c] * dvm[g];
         }
-        plastic += info.plasticWork * dvm;
-        if (hourglassTangent_)
-          hgTangent.add(z, rule_.weight[g], HourglassTangent::ratio(mat, info.plastic));
+        plastic += plasticWork[g] * dvm[g];
+        if (hourglassTangent_) hgTangent.add(z, rule_.weight[g], phi[g]);
       }
       // Force at n+1: σ_g = qᵀ σ_l q, P = σ_g J⁻ᵀ dv.
       for (int d = 0; d < 3; ++d) {

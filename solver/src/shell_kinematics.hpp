@@ -22,6 +22,7 @@
 
 #include <vector>
 
+#include "erosion.hpp"
 #include "shape_functions.hpp"
 #include "shell_state.hpp"
 #include "shiprk/model.hpp"
@@ -30,6 +31,7 @@
 namespace shiprk {
 
 /// Gauss–Legendre points through the thickness, ζ ∈ [−1, 1] (weights sum to 2).
+inline constexpr int kMaxThicknessPoints = 5;
 struct ThicknessRule {
   int n = 0;
   double zeta[5] = {0, 0, 0, 0, 0};
@@ -101,6 +103,28 @@ class ShellForces {
   const Material& material(std::size_t s) const { return model_.materials[pointMaterial_[s]]; }
   /// Membership → particle.
   const std::vector<int>& membershipParticle() const { return memberParticle_; }
+  /// The failure test of stress point s (its material's criterion, thickness and spacing).
+  PointFailure pointFailure(std::size_t s) const {
+    const MaterialRuntime& r = runtime_[pointMaterial_[s]];
+    PointFailure f;
+    f.material = &model_.materials[pointMaterial_[s]];
+    f.criterion = r.criterion;
+    f.parameters = r.failureParameters.data();
+    f.historySlot = r.failureSlot;
+    f.thickness = pointThickness_[s];
+    f.length = points_.spacing.empty() ? 0.0 : points_.spacing[s];
+    return f;
+  }
+  /// Has stress point s of state eroded (erosion.hpp)?
+  bool isEroded(const ShellState& state, std::size_t s) const {
+    return shiprk::isEroded(pointFailure(s), state.material, s, rule_.n);
+  }
+  /// Can any material of the model fail?
+  bool canFail() const {
+    for (const auto& r : runtime_)
+      if (r.criterion) return true;
+    return false;
+  }
 
  private:
   enum class Mode { kUpdate, kLinear };
@@ -111,12 +135,22 @@ class ShellForces {
   const StressPoints& points_;
   const ShapeFunctionTable& table_;
   ThicknessRule rule_;
-  std::vector<int> slotMember_;      ///< per CSR slot
-  std::vector<int> pointMaterial_;   ///< per stress point
-  std::vector<int> memberParticle_;  ///< per membership
-  std::vector<int> gatherOffset_;    ///< particle → its slots, size N+1
-  std::vector<int> gatherSlot_;      ///< slots in ascending (stress point, neighbour) order
-  std::vector<double> buffer_;       ///< 6 per slot: force, moment contribution
+  std::vector<int> slotMember_;     ///< per CSR slot
+  std::vector<int> pointMaterial_;  ///< per stress point
+  /// Per material of the model: its model and failure criterion from the registry.
+  struct MaterialRuntime {
+    const MaterialModel* model = nullptr;
+    const FailureCriterion* criterion = nullptr;
+    std::vector<double> failureParameters;  ///< failureParameterValues
+    int failureSlot = kHistorySlot;         ///< the criterion's history within a point
+    bool failureUpdates = false;            ///< the criterion has a history to update
+  };
+  std::vector<MaterialRuntime> runtime_;
+  std::vector<double> pointThickness_;  ///< per stress point: its component's thickness [m]
+  std::vector<int> memberParticle_;     ///< per membership
+  std::vector<int> gatherOffset_;       ///< particle → its slots, size N+1
+  std::vector<int> gatherSlot_;         ///< slots in ascending (stress point, neighbour) order
+  std::vector<double> buffer_;          ///< 6 per slot: force, moment contribution
   std::vector<double> pointWork_, pointPlastic_;  ///< per stress point, last evaluation
   std::vector<double> pointHourglass_;            ///< per stress point, last evaluation
   double hourglassQ_ = 0.0;

@@ -8,7 +8,7 @@
 
 #include <vector>
 
-#include "material.hpp"
+#include "material_state.hpp"
 #include "shiprk/model.hpp"
 
 namespace shiprk {
@@ -26,7 +26,9 @@ struct ShellState {
   std::vector<double> fiberPrev;  ///< fiber at t^{n-1}: the strain rate uses the mid configuration
 
   // --- per (stress point, thickness point): index s * nz + g -----------------------------------
-  std::vector<MaterialState> material;  ///< stress in the corotational frame of the stress point
+  /// Stress in the corotational frame of the stress point, equivalent plastic strain and the
+  /// materials' histories (material_state.hpp).
+  MaterialStates material;
 
   // --- per stress point: kHourglassResultants (hourglass.hpp) --------------------------------
   /// Hourglass resultants q_m,1, q_m,2 [N], q_w [N], q_b,1, q_b,2 [N·m] in the corotational frame.
@@ -45,7 +47,8 @@ struct ShellState {
     omega.assign(3 * n, 0.0);
     fiber = model.fiber;
     fiberPrev = model.fiber;
-    material.assign(numStressPoints * static_cast<std::size_t>(thicknessPoints), MaterialState{});
+    material.assign(numStressPoints * static_cast<std::size_t>(thicknessPoints),
+                    materialLayout(model.materials).stride);
     hourglass.assign(5 * numStressPoints, 0.0);
     time = 0.0;
   }

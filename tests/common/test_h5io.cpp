@@ -86,7 +86,13 @@ ParticleModel makeModel() {
   elastic.youngsModulus = 70e9;
   elastic.poissonRatio = 1.0 / 3.0;
   elastic.density = 2700;
-  m.materials = {steel, elastic};
+  shiprk::Material table = steel;  // a model with a curve and a criterion with parameters
+  table.name = "tabulated";
+  table.type = "tabulated";
+  table.parameters["flow_curve"] = {0.0, 355e6, 0.1, 450e6 + 1e-7};
+  table.failure = "gl";
+  table.failureParameters = {{"uniform_strain", 0.056}, {"necking_strain", 0.54}};
+  m.materials = {steel, elastic, table};
   m.particleSets["edge_x0"] = {0, 3};
   m.particleSets["web top"] = {6, 7};
   m.particleSets["empty"] = {};
@@ -137,6 +143,14 @@ void expectModelsEqual(const ParticleModel& a, const ParticleModel& b) {
     EXPECT_TRUE(bitsEqual(p.cowperSymondsP, q.cowperSymondsP));
     EXPECT_TRUE(bitsEqual(p.failureStrain, q.failureStrain));
     EXPECT_TRUE(bitsEqual(p.shearCorrection, q.shearCorrection));
+    EXPECT_EQ(p.type, q.type);
+    EXPECT_EQ(p.failure, q.failure);
+    ASSERT_EQ(p.parameters.size(), q.parameters.size());
+    for (const auto& [key, v] : p.parameters)
+      EXPECT_TRUE(bitsEqual(v, q.parameters.at(key))) << key;
+    ASSERT_EQ(p.failureParameters.size(), q.failureParameters.size());
+    for (const auto& [key, v] : p.failureParameters)
+      EXPECT_TRUE(bitsEqual(v, q.failureParameters.at(key))) << key;
   }
   EXPECT_EQ(a.particleSets, b.particleSets);
   EXPECT_EQ(a.sceneText, b.sceneText);
@@ -663,6 +677,8 @@ std::string typeName(hid_t type) {
 std::string generic(std::string key) {
   key = std::regex_replace(key, std::regex("^/frames/[0-9]{6}"), "/frames/NNNNNN");
   key = std::regex_replace(key, std::regex("^/model/sets/[^@]+"), "/model/sets/<name>");
+  key = std::regex_replace(key, std::regex("^/model/materials/(failure_)?parameters/[0-9]+/[^@]+"),
+                           "/model/materials/$1parameters/<i>/<key>");
   key = std::regex_replace(key, std::regex("^/history/gauges/[^/@]+"), "/history/gauges/<name>");
   return key;
 }
@@ -774,7 +790,10 @@ TEST(H5io, DocumentationListsExactlyTheDatasetsAndAttributesWritten) {
     }
     EXPECT_EQ(it->second.type, e.type) << key;
     EXPECT_EQ(it->second.shape, e.shape) << key << " rank";
-    EXPECT_EQ(it->second.units, e.units) << key << " units";
+    // "the key's": a model parameter carries its scene key's unit (shiprk/material_model.hpp).
+    if (it->second.units != "the key's") {
+      EXPECT_EQ(it->second.units, e.units) << key << " units";
+    }
   }
   for (const auto& [key, e] : w.attributes) {
     auto it = docAttributes.find(key);

@@ -12,7 +12,7 @@
 
 #include "analysis.hpp"
 #include "erosion.hpp"
-#include "material.hpp"
+#include "j2.hpp"
 #include "shiprk/results.hpp"
 #include "shiprk/scene.hpp"
 #include "shiprk/solver.hpp"
@@ -23,8 +23,9 @@ namespace {
 
 TEST(Erosion, PredicateNeedsEveryThicknessPointAtTheFailureStrain) {
   Material m = elasticSteel();
-  std::vector<MaterialState> st(6);  // two stress points × 3 thickness points
   m.failureStrain = 0.2;
+  MaterialStates st;
+  st.assign(6, materialLayout({m}).stride);  // two stress points × 3 thickness points
   st[0].plasticStrain = 0.25, st[1].plasticStrain = 0.25, st[2].plasticStrain = 0.19;
   EXPECT_FALSE(isEroded(m, st, 0, 3));  // the outer fibre alone (bending) does not tear
   st[2].plasticStrain = 0.2;

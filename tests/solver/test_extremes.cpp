@@ -18,7 +18,7 @@
 
 #include "analysis.hpp"
 #include "integrator.hpp"
-#include "material.hpp"
+#include "j2.hpp"
 #include "shiprk/error.hpp"
 #include "shiprk/results.hpp"
 #include "shiprk/scene.hpp"

@@ -13,6 +13,7 @@
 #include "mass.hpp"
 #include "shape_functions.hpp"
 #include "shell_kinematics.hpp"
+#include "shiprk/material_model.hpp"
 #include "solver/test_helpers.hpp"
 #include "stress_points.hpp"
 #include "time_step.hpp"
@@ -158,16 +159,38 @@ TEST(Hourglass, CheckerboardHasEnergyWithStabilisation) {
   }
 }
 
-// The current-tangent ratio of hourglass.hpp: φ = 1 elastic, H/(E + H) plastic; membrane =
-// Gauss-weighted mean, bending = ζ²-weighted mean through the thickness.
+// The material model's tangent ratio φ (MaterialBatch::tangentRatio) after one uniaxial step of
+// a fresh point: an elastic one (a tenth of the yield strain) or a plastic one (ten times it).
+double tangentRatio(const Material& m, bool plastic) {
+  const double e = (plastic ? 10.0 : 0.1) * m.yieldStress / m.youngsModulus;
+  std::vector<double> state(materialLayout({m}).stride, 0.0);
+  const double strain[5] = {e, 0, 0, 0, 0};
+  bool wasPlastic = !plastic;
+  double work = 0.0, phi = -1.0;
+  MaterialBatch b;
+  b.count = 1;
+  b.stride = static_cast<int>(state.size());
+  b.dt = 1e-6;
+  b.strain = strain;
+  b.state = state.data();
+  b.plastic = &wasPlastic;
+  b.plasticWork = &work;
+  b.tangentRatio = &phi;
+  EXPECT_TRUE(materialModelOf(m).update(m, b));
+  EXPECT_EQ(wasPlastic, plastic);
+  return phi;
+}
+
+// The current-tangent ratio of hourglass.hpp: φ = 1 elastic, H/(E + H) plastic (the j2 model's);
+// membrane = Gauss-weighted mean, bending = ζ²-weighted mean through the thickness.
 TEST(Hourglass, TangentRatioFollowsTheYieldStateThroughTheThickness) {
   Material m = steel();
   m.yieldStress = 235e6;
-  EXPECT_EQ(HourglassTangent::ratio(m, false), 1.0);
-  EXPECT_EQ(HourglassTangent::ratio(m, true), 0.0);  // perfectly plastic
+  EXPECT_EQ(tangentRatio(m, false), 1.0);
+  EXPECT_EQ(tangentRatio(m, true), 0.0);  // perfectly plastic
   m.isotropicHardening = 2e9;
   m.kinematicHardening = 1e9;
-  EXPECT_DOUBLE_EQ(HourglassTangent::ratio(m, true), 3e9 / (210e9 + 3e9));
+  EXPECT_DOUBLE_EQ(tangentRatio(m, true), 3e9 / (210e9 + 3e9));
 
   const ThicknessRule r = gaussThicknessRule(3);
   HourglassTangent none;
@@ -229,13 +252,12 @@ TEST(Hourglass, YieldedCellsGetTheTangentHourglassStiffness) {
         std::vector<double> f, m;
         forces.update(state, dt, f, m);
         if (run == 1) {
-          for (const MaterialState& ms : state.material)
+          for (const auto& ms : state.material)
             ASSERT_GT(ms.plasticStrain, 0.0) << "every thickness point must have yielded";
         }
         hq[run] = state.hourglass;
       }
-      const double phi =
-          std::max(HourglassTangent::kFloor, HourglassTangent::ratio(pm.materials[0], true));
+      const double phi = std::max(HourglassTangent::kFloor, tangentRatio(pm.materials[0], true));
       double largest = 0.0, worst = 0.0;
       for (std::size_t c = 0; c < hq[0].size(); ++c) {
         largest = std::max(largest, std::fabs(hq[0][c]));

@@ -387,7 +387,7 @@ TEST(IntegrationCorrection, RigidTranslationStaysStressFree) {
     }
     double smax = 0.0;
     for (const auto& ms : s.state.material)
-      for (double c : ms.stress) smax = std::max(smax, std::fabs(c));
+      for (int c = 0; c < 5; ++c) smax = std::max(smax, std::fabs(ms.stress[c]));
     const bool rep = mode == VciMode::kReproducing;
     std::printf("rigid translation 10 m/s x 2e-4 s, VCI %s: max |stress| = %.3e Pa\n",
                 rep ? "reproducing" : "constant", smax);

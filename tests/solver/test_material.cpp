@@ -7,7 +7,7 @@
 #include <random>
 #include <string>
 
-#include "material.hpp"
+#include "j2.hpp"
 #include "shiprk/error.hpp"
 #include "shiprk/scene.hpp"
 

@@ -46,7 +46,7 @@ struct Shell {
   double maxStress() const {
     double s = 0.0;
     for (const auto& ms : state.material)
-      for (double c : ms.stress) s = std::max(s, std::fabs(c));
+      for (int c = 0; c < 5; ++c) s = std::max(s, std::fabs(ms.stress[c]));
     return s;
   }
   double maxForce() const {
@@ -190,7 +190,7 @@ TEST(ShellKinematics, MembranePatchTestRegularGrid) {
   }
   advanceConfiguration(s.state, 1.0, s.forces->membershipParticle());
   s.forces->update(s.state, 1.0, s.f, s.m);
-  const MaterialState& r = s.state.material[0];
+  const auto r = s.state.material[0];
   // Elastic plane stress of the strain increment, evaluated in the mid configuration
   // (L = V J⁻¹ with J = I + ½∇v): within 1e-4 relative of the small-strain value.
   const double E = 210e9, nu = 0.3, c = E / (1 - nu * nu);

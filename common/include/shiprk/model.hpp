@@ -16,10 +16,15 @@ namespace shiprk {
 
 using Vec3 = std::array<double, 3>;
 
-/// Material parameters of the shell J2 model (docs/solver.md). A material with an
-/// infinite yield stress is linear elastic.
+/// Material parameters. `type` names the material model (solver/materials/, docs/material.md)
+/// and `failure` the failure criterion; both are looked up in the registry
+/// (shiprk/material_model.hpp). The named numbers are those of the built-in models (the J2 model
+/// uses all of them; the tabulated one the elastic ones and Cowper–Symonds); a model's other
+/// parameters live in `parameters` by scene key. A material with an infinite yield stress is
+/// linear elastic (J2).
 struct Material {
   std::string name;
+  std::string type = "j2";                                       ///< material model
   double youngsModulus = 0.0;                                    ///< E [Pa]
   double poissonRatio = 0.0;                                     ///< ν [-]
   double density = 0.0;                                          ///< ρ [kg/m³]
@@ -28,10 +33,33 @@ struct Material {
   double kinematicHardening = 0.0;                               ///< H' [Pa], back-stress modulus
   double cowperSymondsC = 0.0;                                   ///< C [1/s]; 0 = rate independent
   double cowperSymondsP = 0.0;                                   ///< p [-]
-  double failureStrain = 0.0;          ///< equivalent plastic strain at failure; 0 = none given
+  /// The plastic_strain criterion's failure strain; for any criterion an equivalent plastic
+  /// strain every failed point has reached (the post stage's damage threshold). 0 = none.
+  double failureStrain = 0.0;
   double shearCorrection = 5.0 / 6.0;  ///< k_s [-]
+  /// Failure criterion type; empty: "plastic_strain" if failureStrain > 0, else none.
+  std::string failure;
+  /// A model's parameters without a named member, by scene key (a number is one value, a curve
+  /// its x0 y0 x1 y1 … pairs).
+  std::map<std::string, std::vector<double>> parameters;
+  /// The failure criterion's parameters by key.
+  std::map<std::string, double> failureParameters;
 
   bool isElastic() const { return !(yieldStress < std::numeric_limits<double>::infinity()); }
+  /// The failure criterion in effect ("" = none).
+  std::string failureType() const {
+    if (!failure.empty()) return failure;
+    return failureStrain > 0.0 ? "plastic_strain" : "";
+  }
+  /// parameters[key][0], or fallback when absent.
+  double parameter(const std::string& key, double fallback = 0.0) const {
+    const auto it = parameters.find(key);
+    return it == parameters.end() || it->second.empty() ? fallback : it->second[0];
+  }
+  double failureParameter(const std::string& key, double fallback = 0.0) const {
+    const auto it = failureParameters.find(key);
+    return it == failureParameters.end() ? fallback : it->second;
+  }
 };
 
 /// A component is one plate field, deck, bulkhead, stiffener web or flange. Support domains

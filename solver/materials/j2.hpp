@@ -1,4 +1,5 @@
-// Shell J2 elasto-plasticity with σ33 = 0 built into the yield function (seed §3,).
+// The `j2` material model (registry: solver/materials/registry.cpp; class J2Material in j2.cpp):
+// shell J2 elasto-plasticity with σ33 = 0 built into the yield function (seed §3).
 // Stress vector in the corotational local frame: σ = [σ11, σ22, σ12, σ13, σ23];
 // strain vector with engineering shears: ε = [ε11, ε22, γ12, γ13, γ23].
 // returnMap is a pure function on one thickness point so that a test can call it with numbers.
@@ -11,6 +12,8 @@
 //   flow stress  κ = (1 + (ṙ/C)^{1/p}) (κ0 + Ep r), ṙ = Δr/dt (C = 0: rate independent)
 // solved by backward Euler; the return is closed form in the 45°-rotated basis.
 #pragma once
+
+#include <cstddef>
 
 #include "shiprk/model.hpp"
 
@@ -40,6 +43,12 @@ struct ReturnMapInfo {
 /// parameters, negative or non-finite dt, non-finite strain or state.
 ReturnMapInfo returnMap(const Material& material, const double dStrain[5], double dt,
                         MaterialState& state);
+
+/// returnMap without the parameter check and without throwing, for the batch update and for
+/// models built on this return (tabulated.cpp): false, with the reason in message (size bytes,
+/// never allocated), for non-finite input or a failed return; state is then unchanged.
+bool returnMapNoThrow(const Material& material, const double dStrain[5], double dt,
+                      MaterialState& state, ReturnMapInfo& info, char* message, std::size_t size);
 
 /// Von Mises stress of a local stress vector with σ33 = 0 [Pa].
 double misesStress(const double stress[5]);

@@ -1,13 +1,16 @@
-// Shell J2 return mapping with σ33 = 0 in the yield function (seed §3.3, Algorithm 1).
-// Derivations of every factor used here are in docs/material.md.
-#include "material.hpp"
+// The J2 material (type `j2`): shell J2 return mapping with σ33 = 0 in the yield function
+// (seed §3.3, Algorithm 1), isotropic and kinematic hardening and Cowper–Symonds rate scaling.
+// Derivations of every factor used here are in docs/material.md §1–§5.
+#include "j2.hpp"
 
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <sstream>
 #include <string>
 
 #include "shiprk/error.hpp"
+#include "shiprk/material_model.hpp"
 
 namespace shiprk {
 
@@ -73,21 +76,80 @@ bool finite5(const double v[5]) {
   return true;
 }
 
-void checkInputs(const Material& material, const double dStrain[5], double dt,
-                 const MaterialState& state) {
-  validateMaterial(material);
-  if (!std::isfinite(dt) || dt < 0.0)
-    throw Error("returnMap: " + describe(material) + ": time step dt = " + num(dt) +
-                " s is invalid; expected a finite dt >= 0");
-  if (!finite5(dStrain))
-    throw Error("returnMap: " + describe(material) +
-                ": strain increment has a non-finite component (NaN or Inf); expected finite "
-                "[de11, de22, dg12, dg13, dg23]");
+// Why a return failed, with the numbers its message names; formatted only on failure.
+struct ReturnFailure {
+  enum Code { kNone, kBadDt, kBadStrain, kBadState, kRateNeedsDt, kNoConvergence } code = kNone;
+  double value = 0.0, relF = 0.0, dgam = 0.0;
+  int iterations = 0;
+};
+
+// snprintf into a fixed buffer: the batch update reports through it without allocating.
+void formatFailure(const Material& m, const ReturnFailure& f, char* out, std::size_t n) {
+  char who[160];
+  if (m.name.empty())
+    std::snprintf(who, sizeof who, "material");
+  else
+    std::snprintf(who, sizeof who, "material '%s'", m.name.c_str());
+  switch (f.code) {
+    case ReturnFailure::kBadDt:
+      std::snprintf(out, n,
+                    "returnMap: %s: time step dt = %g s is invalid; expected a finite dt >= 0", who,
+                    f.value);
+      break;
+    case ReturnFailure::kBadStrain:
+      std::snprintf(out, n,
+                    "returnMap: %s: strain increment has a non-finite component (NaN or Inf); "
+                    "expected finite [de11, de22, dg12, dg13, dg23]",
+                    who);
+      break;
+    case ReturnFailure::kBadState:
+      std::snprintf(out, n,
+                    "returnMap: %s: material state has a non-finite value (NaN or Inf in stress, "
+                    "back stress, plastic strain or its rate); expected a finite state from a "
+                    "previous step",
+                    who);
+      break;
+    case ReturnFailure::kRateNeedsDt:
+      std::snprintf(out, n,
+                    "returnMap: %s: a plastic step of a rate-dependent material (Cowper-Symonds "
+                    "C = %g 1/s) needs dt > 0; got dt = %g s",
+                    who, m.cowperSymondsC, f.value);
+      break;
+    case ReturnFailure::kNoConvergence:
+      std::snprintf(out, n,
+                    "returnMap: %s: return mapping did not converge (|f|/k^2 = %g after %d "
+                    "iterations, dgamma = %g); please report this strain increment",
+                    who, f.relF, f.iterations, f.dgam);
+      break;
+    case ReturnFailure::kNone:
+      if (n > 0) out[0] = 0;
+      break;
+  }
+}
+
+[[noreturn]] void throwFailure(const Material& m, const ReturnFailure& f) {
+  char b[512];
+  formatFailure(m, f, b, sizeof b);
+  throw Error(b);
+}
+
+bool checkInputs(const double dStrain[5], double dt, const MaterialState& state,
+                 ReturnFailure& fail) {
+  if (!std::isfinite(dt) || dt < 0.0) {
+    fail.code = ReturnFailure::kBadDt;
+    fail.value = dt;
+    return false;
+  }
+  if (!finite5(dStrain)) {
+    fail.code = ReturnFailure::kBadStrain;
+    return false;
+  }
   if (!finite5(state.stress) || !finite5(state.backStress) || !std::isfinite(state.plasticStrain) ||
-      !std::isfinite(state.plasticStrainRate))
-    throw Error("returnMap: " + describe(material) +
-                ": material state has a non-finite value (NaN or Inf in stress, back stress, "
-                "plastic strain or its rate); expected a finite state from a previous step");
+      !std::isfinite(state.plasticStrainRate)) {
+    fail.code = ReturnFailure::kBadState;
+    return false;
+  }
+  return true;
 }
 
 // Everything the tangent needs from a converged return, in the modal basis.
@@ -161,9 +223,10 @@ struct ScalarProblem {
   }
 };
 
-void solveReturn(const Material& material, const double dStrain[5], double dt, MaterialState& state,
-                 ReturnDetail& out) {
-  checkInputs(material, dStrain, dt, state);
+// Never throws: a failure leaves state as it was and says why in fail (false).
+bool solveReturn(const Material& material, const double dStrain[5], double dt, MaterialState& state,
+                 ReturnDetail& out, ReturnFailure& fail) {
+  if (!checkInputs(dStrain, dt, state, fail)) return false;
   // The elastic exits below fill only info and kappa: most calls of a run end there, and the
   // modal moduli (three divisions) and the rest of the detail are for plastic steps and the
   // tangent (consistentTangent fills c itself after an elastic step).
@@ -180,7 +243,7 @@ void solveReturn(const Material& material, const double dStrain[5], double dt, M
   if (material.isElastic()) {
     for (int i = 0; i < 5; ++i) state.stress[i] = trial[i];
     state.plasticStrainRate = 0.0;
-    return;
+    return true;
   }
 
   double xiTrial[5], mt[5];
@@ -192,7 +255,7 @@ void solveReturn(const Material& material, const double dStrain[5], double dt, M
     for (int i = 0; i < 5; ++i) state.stress[i] = trial[i];
     state.plasticStrainRate = 0.0;
     out.kappa = kappaN;
-    return;
+    return true;
   }
 
   modal(xiTrial, mt);
@@ -211,10 +274,11 @@ void solveReturn(const Material& material, const double dStrain[5], double dt, M
   sp.ep = material.isotropicHardening;
   sp.rate = material.cowperSymondsC > 0.0;
   if (sp.rate) {
-    if (!(dt > 0.0))
-      throw Error("returnMap: " + describe(material) +
-                  ": a plastic step of a rate-dependent material (Cowper-Symonds C = " +
-                  num(material.cowperSymondsC) + " 1/s) needs dt > 0; got dt = " + num(dt) + " s");
+    if (!(dt > 0.0)) {
+      fail.code = ReturnFailure::kRateNeedsDt;
+      fail.value = dt;
+      return false;
+    }
     sp.rateScale = 1.0 / (material.cowperSymondsC * dt);
     sp.p = material.cowperSymondsP;
     sp.invP = 1.0 / sp.p;
@@ -260,11 +324,13 @@ void solveReturn(const Material& material, const double dStrain[5], double dt, M
   }
   // A collapsed bracket means the root is resolved to the last bit of w; accept it if f is
   // still small enough for the tests' 1e-10, else this is a bug worth stopping the run for.
-  if (!converged && !(std::fabs(relF) < 1e-10))
-    throw Error("returnMap: " + describe(material) +
-                ": return mapping did not converge (|f|/k^2 = " + num(relF) + " after " +
-                std::to_string(it) + " iterations, dgamma = " + num(v.dgam) +
-                "); please report this strain increment");
+  if (!converged && !(std::fabs(relF) < 1e-10)) {
+    fail.code = ReturnFailure::kNoConvergence;
+    fail.relF = relF;
+    fail.iterations = it;
+    fail.dgam = v.dgam;
+    return false;
+  }
 
   // Converged: assemble the update from the modal relative stress.
   const double dgam = v.dgam;
@@ -302,6 +368,7 @@ void solveReturn(const Material& material, const double dStrain[5], double dt, M
                               : std::numeric_limits<double>::infinity();
   }
   out.kappa = (1.0 + rateFactor) * kappaStatic;
+  return true;
 }
 
 }  // namespace
@@ -344,9 +411,23 @@ void validateMaterial(const Material& m) {
 
 ReturnMapInfo returnMap(const Material& material, const double dStrain[5], double dt,
                         MaterialState& state) {
+  validateMaterial(material);
   ReturnDetail detail;
-  solveReturn(material, dStrain, dt, state, detail);
+  ReturnFailure fail;
+  if (!solveReturn(material, dStrain, dt, state, detail, fail)) throwFailure(material, fail);
   return detail.info;
+}
+
+bool returnMapNoThrow(const Material& material, const double dStrain[5], double dt,
+                      MaterialState& state, ReturnMapInfo& info, char* message, std::size_t size) {
+  ReturnDetail detail;
+  ReturnFailure fail;
+  if (!solveReturn(material, dStrain, dt, state, detail, fail)) {
+    formatFailure(material, fail, message, size);
+    return false;
+  }
+  info = detail.info;
+  return true;
 }
 
 double misesStress(const double s[5]) { return std::sqrt(pNorm2(s)); }
@@ -370,7 +451,9 @@ void consistentTangent(const Material& material, const double dStrain[5], double
                        const MaterialState& stateBefore, double tangent[25]) {
   MaterialState state = stateBefore;
   ReturnDetail r{};
-  solveReturn(material, dStrain, dt, state, r);
+  ReturnFailure fail;
+  validateMaterial(material);
+  if (!solveReturn(material, dStrain, dt, state, r, fail)) throwFailure(material, fail);
   if (!r.info.plastic) modalModuli(material, r.c);  // an elastic step leaves c to the caller
 
   // Modal tangent T̂ = diag((1 + H′Δγ) c_i s_i) − (θ/D) v vᵀ (docs/material.md §4).
@@ -406,5 +489,80 @@ void consistentTangent(const Material& material, const double dStrain[5], double
   }
   for (int k = 0; k < 25; ++k) tangent[k] = t[k];
 }
+
+// --- the registry's `j2` model ---------------------------------------------------------------
+
+namespace {
+
+// History slots after kHistorySlot: back stress (5), plastic strain rate.
+constexpr int kBack = kHistorySlot, kRate = kHistorySlot + 5;
+
+class J2Material final : public MaterialModel {
+ public:
+  std::string type() const override { return "j2"; }
+  std::string summary() const override {
+    return "shell J2 plasticity with sigma33 = 0, linear isotropic and kinematic hardening and "
+           "Cowper-Symonds rate scaling (Peng et al. 2019)";
+  }
+  std::vector<MaterialKey> keys() const override {
+    return {
+        {"yield_stress", MaterialKeyKind::kPositive, "Pa",
+         "initial yield stress kappa0; left out: linear elastic", &Material::yieldStress},
+        {"hardening", MaterialKeyKind::kNonNegative, "Pa",
+         "linear isotropic hardening modulus Ep (kappa = kappa0 + Ep r)",
+         &Material::isotropicHardening},
+        {"kinematic_hardening", MaterialKeyKind::kNonNegative, "Pa",
+         "back-stress modulus H' (Prager)", &Material::kinematicHardening},
+        {"cowper_symonds", MaterialKeyKind::kCowperSymonds, "1/s",
+         "rate scaling {C, p}: kappa x (1 + (rdot/C)^(1/p)); none = rate independent"},
+    };
+  }
+  std::vector<StateField> history() const override {
+    return {{"back_stress_11", "Pa"}, {"back_stress_22", "Pa"}, {"back_stress_12", "Pa"},
+            {"back_stress_13", "Pa"}, {"back_stress_23", "Pa"}, {"plastic_strain_rate", "1/s"}};
+  }
+  void validate(const Material& m) const override { validateMaterial(m); }
+  double flowStress(const Material& m, double r, double rate) const override {
+    return shiprk::flowStress(m, r, rate);
+  }
+
+  bool update(const Material& m, MaterialBatch& b) const override {
+    // φ = E_t/E of a plastic step: H/(E + H), H = Ep + H′ (the uniaxial tangent E H/(E + H));
+    // rate effects not included (hourglass.hpp, HourglassTangent).
+    const double H = m.isotropicHardening + m.kinematicHardening;
+    const double plasticRatio = H / (m.youngsModulus + H);
+    for (int g = 0; g < b.count; ++g) {
+      double* p = b.state + static_cast<std::size_t>(g) * b.stride;
+      MaterialState ms;
+      for (int c = 0; c < 5; ++c) {
+        ms.stress[c] = p[kStressSlot + c];
+        ms.backStress[c] = p[kBack + c];
+      }
+      ms.plasticStrain = p[kPlasticStrainSlot];
+      ms.plasticStrainRate = p[kRate];
+      ReturnDetail detail;
+      ReturnFailure fail;
+      if (!solveReturn(m, &b.strain[5 * g], b.dt, ms, detail, fail)) {
+        b.failedPoint = g;
+        formatFailure(m, fail, b.message, sizeof b.message);
+        return false;
+      }
+      for (int c = 0; c < 5; ++c) {
+        p[kStressSlot + c] = ms.stress[c];
+        p[kBack + c] = ms.backStress[c];
+      }
+      p[kPlasticStrainSlot] = ms.plasticStrain;
+      p[kRate] = ms.plasticStrainRate;
+      b.plastic[g] = detail.info.plastic;
+      b.plasticWork[g] = detail.info.plasticWork;
+      b.tangentRatio[g] = detail.info.plastic ? plasticRatio : 1.0;
+    }
+    return true;
+  }
+};
+
+}  // namespace
+
+std::unique_ptr<MaterialModel> makeJ2Material() { return std::make_unique<J2Material>(); }
 
 }  // namespace shiprk
