@@ -164,6 +164,76 @@ TEST(Scene, BaseMaterialWithOverridesAndBuiltinByName) {
   EXPECT_EQ(s.materials.at("normal_steel").yieldStress, 235e6);
 }
 
+// Material models and failure criteria come from the registry (shiprk/material_model.hpp): the
+// parser reads the keys each one describes.
+TEST(Scene, TabulatedMaterialAndFailureBlocks) {
+  const std::string t = withLine(
+      3,
+      "  al: {E: 69e9, nu: 0.3, density: 2700, yield_stress: 2.068e8, failure_strain: 0.2}\n"
+      "  ah36: {type: tabulated, E: 206e9, nu: 0.3, density: 7850,\n"
+      "         flow_curve: [[0, 355e6], [0.02, 400e6], [0.2, 520e6]],\n"
+      "         cowper_symonds: {C: 40.4, p: 5}, failure: {type: gl}}\n"
+      "  b: {base: ah36, failure: {type: rtcl, critical_strain: 0.35}}\n"
+      "  c: {base: normal_steel, failure: {type: plastic_strain, strain: 0.2}}\n"
+      "  d: {base: al, failure: none}");
+  const Scene s = parseSceneText(t, "t.yaml");
+  const Material& al = s.materials.at("al");
+  EXPECT_EQ(al.type, "j2");
+  EXPECT_EQ(al.failureType(), "plastic_strain");  // today's spelling
+  EXPECT_EQ(al.failureStrain, 0.2);
+  const Material& ah = s.materials.at("ah36");
+  EXPECT_EQ(ah.type, "tabulated");
+  EXPECT_EQ(ah.parameters.at("flow_curve"),
+            (std::vector<double>{0, 355e6, 0.02, 400e6, 0.2, 520e6}));
+  EXPECT_EQ(ah.cowperSymondsC, 40.4);
+  EXPECT_EQ(ah.failureType(), "gl");
+  EXPECT_EQ(ah.failureParameter("uniform_strain"), 0.056);  // the published defaults
+  EXPECT_EQ(ah.failureParameter("necking_strain"), 0.54);
+  EXPECT_EQ(ah.failureStrain, 0.056);  // post's threshold: ε_f ≥ ε_g
+  const Material& b = s.materials.at("b");
+  EXPECT_EQ(b.type, "tabulated");
+  EXPECT_EQ(b.parameters.at("flow_curve").size(), 6u);
+  EXPECT_EQ(b.failureType(), "rtcl");
+  EXPECT_EQ(b.failureParameters.count("uniform_strain"), 0u);
+  EXPECT_EQ(b.failureParameter("critical_strain"), 0.35);
+  const Material& c = s.materials.at("c");
+  EXPECT_EQ(c.failureType(), "plastic_strain");
+  EXPECT_EQ(c.failureStrain, 0.2);
+  EXPECT_EQ(s.materials.at("d").failureType(), "none");
+  EXPECT_EQ(s.materials.at("d").failureStrain, 0.0);
+}
+
+TEST(Scene, MaterialModelErrorsNameTheKey) {
+  expectError(withLine(3, "  al: {type: tabulatd, E: 69e9, nu: 0.3, density: 2700}"), 3,
+              "materials.al.type", "did you mean 'tabulated'");
+  expectError(withLine(3, "  al: {type: tabulated, E: 69e9, nu: 0.3, density: 2700}"), 3,
+              "materials.al.flow_curve", "missing required key");
+  // A j2 key on a tabulated material.
+  expectError(withLine(3,
+                       "  al: {type: tabulated, E: 69e9, nu: 0.3, density: 2700, hardening: 1e9,\n"
+                       "       flow_curve: [[0, 2e8]]}"),
+              3, "materials.al.hardening", "unknown key");
+  expectError(withLine(3,
+                       "  al: {type: tabulated, E: 69e9, nu: 0.3, density: 2700,\n"
+                       "       flow_curve: [[0, 2e8], [0.1, 3e8], [0.05, 4e8]]}"),
+              4, "materials.al.flow_curve[2]", "does not increase");
+  expectError(withLine(3,
+                       "  al: {type: tabulated, E: 69e9, nu: 0.3, density: 2700,\n"
+                       "       flow_curve: [[0, 2e8], [0.1, 1e8]]}"),
+              3, "materials.al", "non-decreasing");
+  expectError(withLine(3,
+                       "  al: {E: 69e9, nu: 0.3, density: 2700, failure_strain: 0.2,\n"
+                       "       failure: {type: gl}}"),
+              4, "materials.al.failure", "both failure_strain and failure");
+  expectError(withLine(3, "  al: {E: 69e9, nu: 0.3, density: 2700, failure: {type: rtc}}"), 3,
+              "materials.al.failure.type", "did you mean 'rtcl'");
+  expectError(withLine(3, "  al: {E: 69e9, nu: 0.3, density: 2700, failure: {type: rtcl}}"), 3,
+              "materials.al.failure.critical_strain", "missing required key");
+  expectError(
+      withLine(3, "  al: {E: 69e9, nu: 0.3, density: 2700, failure: {type: gl, strain: 0.1}}"), 3,
+      "materials.al.failure.strain", "unknown key");
+}
+
 TEST(Scene, DefaultSceneParses) {
   const Scene s = parseSceneText(defaultSceneText(), "default.yaml");
   EXPECT_TRUE(s.warnings.empty()) << s.warnings[0];

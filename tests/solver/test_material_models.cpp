@@ -351,7 +351,8 @@ struct PlateRun {
   double peak = 0.0;  ///< largest |u_z| of the centre particle over the frames [m]
 };
 
-PlateRun runPlate(const Material& mat, const std::string& name) {
+PlateRun runPlate(const Material& mat, const std::string& name, double pressure = 2e3,
+                  int threads = 1, double endTime = 3e-3) {
   const ParticleModel model = makePlateModel(7, 7, 0.3, 0.3, 0.005, mat);
   Scene sc;
   sc.path = name;
@@ -362,9 +363,9 @@ PlateRun runPlate(const Material& mat, const std::string& name) {
   LoadSpec l;
   l.type = "pressure";
   l.params.type = "pressure";
-  l.params.numbers["magnitude"] = 2e3;
+  l.params.numbers["magnitude"] = pressure;
   sc.loads.push_back(l);
-  sc.solver.endTime = 3e-3;
+  sc.solver.endTime = endTime;
   // The hourglass stiffness follows E (not a model's own stiffness): off, so that the scaling
   // law below holds for the material alone.
   sc.solver.hourglassCoefficient = 0.0;
@@ -376,7 +377,7 @@ PlateRun runPlate(const Material& mat, const std::string& name) {
   std::filesystem::remove(path);
   RunOptions o;
   o.resultsPath = path;
-  o.threads = 1;
+  o.threads = threads;
   o.quiet = true;
   PlateRun p;
   p.info = runAnalysis(sc, model, o);
@@ -418,6 +419,39 @@ TEST(MaterialModels, RegisteredTestMaterialRunsAPlateThroughTheSolver) {
   std::printf("peak centre deflection: E %.6e m, E/2 %.6e m, ratio %.5f\n", a.peak, c.peak,
               c.peak / a.peak);
   EXPECT_NEAR(c.peak / a.peak, 2.0, 0.02);
+}
+
+// The tabulated steel with the GL rule tears a clamped plate under 3 MPa: points erode, each with
+// every thickness point at ε_f = 0.056 + 0.54 t/l_e or beyond (the plate's l_e = 50 mm, t = 5 mm:
+// 0.11), and 1 and 2 threads give the same bits (the registry's calls keep the fixed order).
+TEST(MaterialModels, TabulatedSteelWithGlFailureTearsThePlateTheSameOnTwoThreads) {
+  Material m = elasticSteel();
+  m.name = "ah36";
+  m.type = "tabulated";
+  m.parameters["flow_curve"] = {0.0, 355e6, 0.02, 400e6, 0.2, 520e6};
+  m.cowperSymondsC = 40.4;
+  m.cowperSymondsP = 5.0;
+  m.failure = "gl";
+  m.failureParameters = {{"uniform_strain", 0.056}, {"necking_strain", 0.54}};
+  m.failureStrain = 0.056;
+  const PlateRun one = runPlate(m, "gl_one", 2e7, 1, 1e-3);
+  const PlateRun two = runPlate(m, "gl_two", 2e7, 2, 1e-3);
+  EXPECT_EQ(one.info.status, "complete");
+  ASSERT_EQ(one.last.displacement.size(), two.last.displacement.size());
+  for (std::size_t i = 0; i < one.last.displacement.size(); ++i)
+    ASSERT_EQ(one.last.displacement[i], two.last.displacement[i]) << i;
+  EXPECT_EQ(one.history.internalEnergy, two.history.internalEnergy);
+  const double ef = 0.056 + 0.54 * 0.005 / 0.05;
+  std::size_t eroded = 0;
+  for (std::size_t s = 0; s < one.last.misesMax.size(); ++s)
+    if (one.last.misesMax[s] == 0.0 && one.last.plasticStrainMax[s] > 0.0) {
+      ++eroded;
+      // Rounding of ε_f in the solver (t/l_e from the cell area): 1e-12.
+      EXPECT_GE(one.last.plasticStrainMid[s], ef - 1e-12) << s;
+    }
+  std::printf("%zu of %zu stress points eroded, energy imbalance %.2e\n", eroded,
+              one.last.misesMax.size(), one.info.energyImbalance);
+  EXPECT_GT(eroded, 0u);
 }
 
 }  // namespace
