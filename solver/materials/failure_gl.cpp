@@ -4,7 +4,7 @@
 //   ε_f(t, l_e) = ε_g + ε_e t / l_e,    ε_g = 0.056 (uniform strain), ε_e = 0.54 (necking),
 //
 // t the shell thickness, l_e the element length: here the stress point's local spacing
-// (sqrt of its cell area). A thickness point fails when r ≥ ε_f (docs/material.md §8.2). The
+// (sqrt of its cell area). A thickness point fails when r ≥ ε_f (docs/material.md §9.2). The
 // rule is stated for l_e/t ≥ 5; below it the strain grows without bound as l_e → 0.
 #include <algorithm>
 #include <cmath>

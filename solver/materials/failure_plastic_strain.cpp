@@ -1,5 +1,5 @@
 // Failure criterion `plastic_strain`: a thickness point fails when its equivalent plastic
-// strain reaches the material's failure strain, r ≥ ε_f (docs/material.md §8.1). The scene's
+// strain reaches the material's failure strain, r ≥ ε_f (docs/material.md §9.1). The scene's
 // `failure_strain: 0.2` is this criterion too.
 #include <algorithm>
 #include <cmath>

@@ -10,7 +10,7 @@
 // fails when D ≥ 1. Integrated with the triaxiality at the end of each step,
 // D += f(T) Δr / ε_cr. ε_cr is the critical strain for the mesh at hand (Törnqvist scales it with
 // the element size; give the scaled value). With σ33 = 0, T ≤ 2/3, so f ≤ e/1.65 and a failed
-// point has r ≥ 1.65 ε_cr / e (the threshold for the post stage). Docs: docs/material.md §8.3.
+// point has r ≥ 1.65 ε_cr / e (the threshold for the post stage). Docs: docs/material.md §9.3.
 #include <algorithm>
 #include <cmath>
 #include <sstream>

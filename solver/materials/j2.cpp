@@ -1,6 +1,6 @@
 // The J2 material (type `j2`): shell J2 return mapping with σ33 = 0 in the yield function
 // (seed §3.3, Algorithm 1), isotropic and kinematic hardening and Cowper–Symonds rate scaling.
-// Derivations of every factor used here are in docs/material.md §1–§5.
+// Derivations of every factor used here are in docs/material.md §1–§6.
 #include "j2.hpp"
 
 #include <cmath>

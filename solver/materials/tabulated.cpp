@@ -1,6 +1,6 @@
 // The `tabulated` material model: piecewise-linear elasto-plastic steel in the manner of
 // LS-DYNA's *MAT_PIECEWISE_LINEAR_PLASTICITY (MAT_024) with the plastic-strain-rate option
-// (docs/material.md §7).
+// (docs/material.md §8).
 //
 //   flow stress   κ(r, ṙ) = β(ṙ) σ_y(r),   β = 1 + (ṙ/C)^{1/p} (Cowper–Symonds; 1 without),
 //   σ_y(r)        the `flow_curve` table of true stress against equivalent plastic strain,
@@ -13,7 +13,7 @@
 // one segment: starting from the segment holding r_n, the return with segment k's linear
 // extension either ends on segment k (then it is the return) or beyond its end r_{k+1} (then
 // the scalar function is still positive at r_{k+1}, where both curves agree, and the root lies
-// on a later segment): docs/material.md §7.
+// on a later segment): docs/material.md §8.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>

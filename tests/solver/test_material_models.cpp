@@ -1,6 +1,6 @@
 // The material registry (shiprk/material_model.hpp, solver/materials/): the tabulated steel and
 // the failure criteria at single points against hand-computed numbers, and a test-only material
-// registered from this file that a scene names and the solver runs (docs/material.md §6–§9).
+// registered from this file that a scene names and the solver runs (docs/material.md §7–§10).
 // Every tolerance is stated with the reason for its size.
 #include <gtest/gtest.h>
 #include <unistd.h>
