@@ -15,6 +15,7 @@
 
 #include "checkpoint.hpp"
 #include "shiprk/error.hpp"
+#include "shiprk/material_model.hpp"
 #include "shiprk/results.hpp"
 #include "shiprk/solver.hpp"
 #include "solver/test_helpers.hpp"
@@ -38,9 +39,10 @@ Material plasticSteel() {
 // Jittered plastic plate under pressure: every part of the state (plastic material states,
 // hourglass resultants, fibers, external forces of the follower pressure) matters.
 struct Case {
-  ParticleModel model = makePlateModel(9, 9, 1.0, 1.0, 0.01, plasticSteel(), 0.25, 5);
+  ParticleModel model;
   Scene scene;
-  Case() {
+  explicit Case(const Material& material = plasticSteel())
+      : model(makePlateModel(9, 9, 1.0, 1.0, 0.01, material, 0.25, 5)) {
     scene.path = "test-scene";
     scene.text = "checkpoint test scene";
     scene.hash = "0123456789abcdef";
@@ -156,6 +158,40 @@ TEST(Checkpoint, StoppedAndContinuedRunGivesTheBitsOfAnUninterruptedOne) {
   expectSameResults((ref / "results.h5").string(), (cut / "results.h5").string());
 }
 
+// The same with a material of the registry whose state is not j2's: the tabulated steel (history
+// ṙ) with the RTCL criterion (history: its damage), 8 doubles per thickness point.
+TEST(Checkpoint, TabulatedSteelWithRtclDamageContinuesBitForBit) {
+  Material m = plasticSteel();
+  m.type = "tabulated";
+  m.parameters["flow_curve"] = {0.0, 235e6, 0.01, 260e6, 0.1, 330e6};
+  m.cowperSymondsC = 40.4;
+  m.cowperSymondsP = 5.0;
+  m.failure = "rtcl";
+  m.failureParameters["critical_strain"] = 0.02;
+  m.failureStrain = 0.02 * 1.65 / std::exp(1.0);
+  ASSERT_EQ(materialLayout({m}).stride, 8);
+  const Case c(m);
+  const fs::path ref = freshDir("rtcl_ref"), cut = freshDir("rtcl_cut");
+  const RunInfo whole = runAnalysis(c.scene, c.model, options(ref));
+  EXPECT_EQ(whole.status, "complete");
+  RunOptions o = options(cut);
+  o.stopAfterStep = 137;
+  runAnalysis(c.scene, c.model, o);
+  o.stopAfterStep = 0;
+  o.restart = true;
+  const RunInfo rest = runAnalysis(c.scene, c.model, o);
+  EXPECT_EQ(rest.status, "complete");
+  EXPECT_EQ(rest.restartedFrom, 137);
+  expectSameResults((ref / "results.h5").string(), (cut / "results.h5").string());
+  // The run is plastic, so the damage history is not trivially zero.
+  ResultsReader r((ref / "results.h5").string());
+  const Frame last = r.frame(r.numFrames() - 1);
+  double rmax = 0.0;
+  for (double x : last.plasticStrainMax) rmax = std::max(rmax, x);
+  std::printf("largest plastic strain %.4f\n", rmax);
+  EXPECT_GT(rmax, 0.0);
+}
+
 TEST(Checkpoint, RefusesAnotherSceneOrModelAndAStartOverIt) {
   const Case c;
   const fs::path d = freshDir("refuse");
@@ -262,6 +298,18 @@ TEST(Checkpoint, ModelFingerprintSeesEveryChange) {
   EXPECT_NE(modelFingerprint(m), h);
   m = c.model;
   m.particleSets["edges"].pop_back();
+  EXPECT_NE(modelFingerprint(m), h);
+  m = c.model;
+  m.materials[0].type = "tabulated";
+  EXPECT_NE(modelFingerprint(m), h);
+  m = c.model;
+  m.materials[0].failure = "gl";
+  EXPECT_NE(modelFingerprint(m), h);
+  m = c.model;
+  m.materials[0].parameters["flow_curve"] = {0.0, 235e6};
+  EXPECT_NE(modelFingerprint(m), h);
+  m = c.model;
+  m.materials[0].failureParameters["critical_strain"] = 0.1;
   EXPECT_NE(modelFingerprint(m), h);
 }
 

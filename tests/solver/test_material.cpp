@@ -1,4 +1,4 @@
-// Tests of the shell J2 return mapping (solver/src/material.cpp, docs/material.md).
+// Tests of the shell J2 return mapping (solver/materials/j2.cpp, docs/material.md).
 // Every tolerance is stated with the reason for its size.
 #include <gtest/gtest.h>
 
