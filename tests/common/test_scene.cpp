@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "shiprk/error.hpp"
+#include "shiprk/material_model.hpp"
 #include "shiprk/scene.hpp"
 
 namespace fs = std::filesystem;
@@ -249,6 +250,32 @@ TEST(Scene, DefaultSceneParses) {
   EXPECT_EQ(s.loads[0].params.number("magnitude"), 2.07e6);
   EXPECT_EQ(s.solver.endTime, 5e-3);
   EXPECT_EQ(s.output.gauges.size(), 2u);
+}
+
+// The material registry is the docs' source too: every registered model has its key table in
+// docs/scene-format.md ("`type: NAME` keys:") with a row per key, and every failure criterion a
+// row naming its keys.
+TEST(SceneDoc, EveryRegisteredMaterialKeyIsDocumented) {
+  const std::string md = readFile(fs::path(SHIPRK_SOURCE_DIR) / "docs" / "scene-format.md");
+  for (const MaterialModel* m : materialModels()) {
+    if (m->type().rfind("test_", 0) == 0) continue;  // registered by a test program
+    const std::string heading = "`type: " + m->type() + "` keys:";
+    const auto b = md.find(heading);
+    ASSERT_NE(b, std::string::npos) << "no '" << heading << "' table";
+    const auto e = md.find("keys:", b + heading.size());
+    const std::string table = md.substr(b, e == std::string::npos ? std::string::npos : e - b);
+    for (const MaterialKey& k : m->keys())
+      EXPECT_NE(table.find("| `" + k.name + "` |"), std::string::npos)
+          << m->type() << "." << k.name << " is not in its table";
+  }
+  for (const FailureCriterion* c : failureCriteria()) {
+    const auto row = md.find("| `" + c->type() + "` |");
+    ASSERT_NE(row, std::string::npos) << "failure type " << c->type() << " has no row";
+    const std::string line = md.substr(row, md.find('\n', row) - row);
+    for (const MaterialKey& k : c->keys())
+      EXPECT_NE(line.find("`" + k.name + "`"), std::string::npos)
+          << "failure " << c->type() << "." << k.name << " is not in its row";
+  }
 }
 
 TEST(SceneDoc, ExampleParses) {
