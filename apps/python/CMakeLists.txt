@@ -11,8 +11,8 @@ if(NOT pybind11_FOUND)
 endif()
 message(STATUS "Python module: build/python/ for ${PYTHON_EXECUTABLE}")
 # The module is a shared object: the static stage libraries linked into it must be PIC.
-set_target_properties(shiprk_common shiprk_mesher shiprk_solver shiprk_post PROPERTIES
-                      POSITION_INDEPENDENT_CODE ON)
+set_target_properties(shiprk_materials shiprk_common shiprk_mesher shiprk_solver shiprk_post
+                      PROPERTIES POSITION_INDEPENDENT_CODE ON)
 # NO_EXTRAS: no LTO (its serial link prints a warning and adds a minute on a small machine).
 pybind11_add_module(shiprk_python NO_EXTRAS shiprk_python.cpp)
 set_target_properties(shiprk_python PROPERTIES OUTPUT_NAME shiprk
