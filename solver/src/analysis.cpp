@@ -89,9 +89,10 @@ ShellModel::ShellModel(const Scene& sc, const ParticleModel& m) : scene(sc), mod
     applyVariationalConsistency(model, points, stressTable, ctl.supportFactor);
   particleTable = particleShapeFunctions(model, ctl.supportFactor);
   mass = lumpedMass(model, points, stressTable);
-  forces = std::make_unique<ShellForces>(model, points, stressTable, ctl.thicknessPoints,
-                                         ctl.hourglassCoefficient, HourglassVector::kReproducing,
-                                         ctl.hourglassStiffness == "tangent");
+  forces = std::make_unique<ShellForces>(
+      model, points, stressTable, ctl.thicknessPoints, ctl.hourglassCoefficient,
+      HourglassVector::kReproducing, ctl.hourglassStiffness == "tangent",
+      HourglassOptions{ctl.membraneHourglassCoefficient, ctl.hourglassBasis == "quadratic"});
   loads = std::make_unique<ExternalLoads>(
       scene.loads, LoadContext{model, points, stressTable, particleTable, *forces, mass});
   constraints = std::make_unique<EssentialConstraints>();
@@ -615,6 +616,10 @@ std::string deformedStateFindings(const ShellModel& shell, const ShellState& sta
 }  // namespace
 
 void checkRestart(const Scene& scene, const std::string& checkpointPath) {
+  if (scene.solver.analysis == "linear_static")
+    throw Error(
+        "restart: a linear static run writes no checkpoints (it is one solve); run again "
+        "without --restart");
   if (scene.solver.analysis == "quasi_static")
     throw Error(
         "restart: quasi-static (dynamic relaxation) runs write no checkpoints, so there is "
@@ -638,10 +643,13 @@ RunInfo runAnalysis(const Scene& scene, const ParticleModel& model, const RunOpt
   omp_set_num_threads(threads);
   model.validate();
   const SolverControls& ctl = scene.solver;
-  const bool quasi = ctl.analysis == "quasi_static";
+  // A linear static run is quasi-static as far as the set-up goes (no end time, no checkpoints).
+  const bool linearStatic = ctl.analysis == "linear_static";
+  const bool quasi = ctl.analysis == "quasi_static" || linearStatic;
   if (!quasi && ctl.analysis != "dynamic")
-    throw Error(scene.path, 0, "solver.analysis",
-                "unknown analysis '" + ctl.analysis + "', expected dynamic or quasi_static");
+    throw Error(
+        scene.path, 0, "solver.analysis",
+        "unknown analysis '" + ctl.analysis + "', expected dynamic, quasi_static or linear_static");
   if (!quasi && !(ctl.endTime > 0.0))
     throw Error(scene.path, 0, "solver.end_time",
                 "a dynamic analysis needs end_time > 0 s, got " + num(ctl.endTime));
@@ -820,6 +828,11 @@ RunInfo runAnalysis(const Scene& scene, const ParticleModel& model, const RunOpt
     for (std::size_t s = 0; s < shell.points.size(); ++s) n += shell.forces->isEroded(state, s);
     return std::to_string(n) + " stress points eroded";
   };
+  if (linearStatic) {
+    runLinearStatic(shell, state, dt, output, info);
+    info.wallSeconds = elapsed();
+    return info;
+  }
   if (quasi) {
     runDynamicRelaxation(shell, state, dt, output, info);
     info.wallSeconds = elapsed();
