@@ -19,9 +19,11 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 
 #include "analysis.hpp"
 #include "integrator.hpp"
+#include "j2.hpp"
 #include "shiprk/error.hpp"
 
 namespace shiprk {
@@ -265,10 +267,12 @@ void runLinearStatic(ShellModel& shell, ShellState& state, double dt, RunOutput&
   // The same force routine along the whole of u: how far the load is from the linear range.
   const ShellEnergyIncrement full = stepTo(state, 1.0);
   const double nonlinearResidual = relativeResidual(1.0);
+  // The linear stresses, scaled; every other slot of the state (plastic strain, the materials'
+  // histories) back to its initial zero.
   for (std::size_t k = 0; k < state.material.size(); ++k) {
-    MaterialState m{};
-    for (int c = 0; c < 5; ++c) m.stress[c] = linear.material[k].stress[c] / eps;
-    state.material[k] = m;
+    double* p = state.material.point(k);
+    std::fill(p, p + state.material.stride(), 0.0);
+    for (int c = 0; c < 5; ++c) p[kStressSlot + c] = linear.material[k].stress[c] / eps;
   }
   for (std::size_t k = 0; k < state.hourglass.size(); ++k)
     state.hourglass[k] = linear.hourglass[k] / eps;
@@ -277,9 +281,10 @@ void runLinearStatic(ShellModel& shell, ShellState& state, double dt, RunOutput&
   const int nz = ctl.thicknessPoints;
   for (std::size_t sp = 0; sp < shell.points.size(); ++sp) {
     const Material& mat = shell.forces->material(sp);
-    if (mat.isElastic()) continue;
+    const double firstYield = materialModelOf(mat).flowStress(mat, 0.0, 0.0);  // ∞: elastic
+    if (!(firstYield < std::numeric_limits<double>::infinity())) continue;
     for (int g = 0; g < nz; ++g)
-      if (misesStress(state.material[sp * nz + g].stress) > mat.yieldStress) {
+      if (misesStress(state.material[sp * nz + g].stress) > firstYield) {
         ++yielded;
         break;
       }

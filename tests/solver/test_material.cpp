@@ -1,4 +1,4 @@
-// Tests of the shell J2 return mapping (solver/src/material.cpp, docs/material.md).
+// Tests of the shell J2 return mapping (solver/materials/j2.cpp, docs/material.md).
 // Every tolerance is stated with the reason for its size.
 #include <gtest/gtest.h>
 
@@ -7,7 +7,7 @@
 #include <random>
 #include <string>
 
-#include "material.hpp"
+#include "j2.hpp"
 #include "shiprk/error.hpp"
 #include "shiprk/scene.hpp"
 
