@@ -208,7 +208,7 @@ void runLinearStatic(ShellModel& shell, ShellState& state, double dt, RunOutput&
         "linear static: the stiffness matrix with its constraints is singular (" +
         lu.lastErrorMessage() +
         "): the model can move without straining. Hold it against every rigid-body motion "
-        "(fix, clamped or symmetry conditions in boundary:), or use analysis: dynamic");
+        "(fix, clamped or symmetry conditions in boundary_conditions), or use analysis: dynamic");
   // Two steps of iterative refinement: thin curved shells are ill-conditioned (membrane against
   // bending stiffness, (R/h)²), and one LU solve leaves a residual of 1e-6 at R/h = 2500.
   Eigen::VectorXd sol = lu.solve(rhs);
@@ -216,9 +216,11 @@ void runLinearStatic(ShellModel& shell, ShellState& state, double dt, RunOutput&
   const double tSolve = seconds(t1);
   const double solveResidual = (A * sol - rhs).norm() / std::max(rhs.norm(), 1e-300);
   if (!sol.allFinite() || solveResidual > 1e-6)
-    throw RunError("linear static: the solve is inaccurate (relative residual " +
-                   num(solveResidual) +
-                   "): the model is nearly free to move (a mechanism); check the supports");
+    throw RunError(
+        "linear static: the solve is inaccurate (relative residual " + num(solveResidual) +
+        "): the model is free or nearly free to move (a mechanism). Hold it against every "
+        "rigid-body motion (fix, clamped or symmetry conditions in "
+        "boundary_conditions), or use analysis: dynamic");
 
   // Output: the configuration X + u (fibers turned by θ), with the stresses of the linear
   // strains. Those come from the force routine itself, taken from the reference along a tiny

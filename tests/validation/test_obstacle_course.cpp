@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "shiprk/error.hpp"
 #include "shiprk/mesher.hpp"
 #include "shiprk/results.hpp"
 #include "shiprk/scene.hpp"
@@ -88,8 +89,8 @@ TEST(ObstacleCourse, ScordelisLoRoof) {
 // Pinched cylinder with end diaphragms: radial deflection under the load, 1.82488e-5 m; 16, 32,
 // 64 spacings along the quarter arc. Recommended: 32 (14.7 m).
 TEST(ObstacleCourse, PinchedCylinder) {
-  const Convergence c = convergence("Pinched cylinder", "pinched-cylinder.yaml",
-                                    {29.5, 14.7, 7.35}, "load_point", 2, -1.82488e-5);
+  const Convergence c = convergence("Pinched cylinder", "pinched-cylinder.yaml", {29.5, 14.7, 7.35},
+                                    "load_point", 2, -1.82488e-5);
   EXPECT_NEAR(c.ratio[1], 1.0, 0.02);
   EXPECT_NEAR(c.ratio[2], 1.0, 0.02);
 }
@@ -112,7 +113,8 @@ TEST(ObstacleCourse, PinchedHemisphere) {
 TEST(ObstacleCourse, PinchedHemisphereVeryThin) {
   const double h = 0.004, reference = 0.093 * std::pow(0.04 / h, 3);
   auto thin = [h](Scene& s) { s.geometry[0].thickness = h; };
-  const double rx = gaugeDisplacement("pinched-hemisphere.yaml", 0.65, "load_x", 0, thin) / reference;
+  const double rx =
+      gaugeDisplacement("pinched-hemisphere.yaml", 0.65, "load_x", 0, thin) / reference;
   const double ry =
       -gaugeDisplacement("pinched-hemisphere.yaml", 0.65, "load_y", 1, thin) / reference;
   std::printf("hemisphere R/h = 2500 at 24 spacings: %.4f (outward), %.4f (inward)\n", rx, ry);
@@ -128,6 +130,87 @@ TEST(ObstacleCourse, ThinPlateDoesNotLock) {
   const double r = -gaugeDisplacement("plate-thin.yaml", 0.0625, "centre", 2) / (0.00406235 / D);
   std::printf("thin plate h/a = 1e-3, 16 spacings: %.4f\n", r);
   EXPECT_NEAR(r, 1.0, 0.005);
+}
+
+// The small plate of the CLI tests at a load well inside the linear range: the linear static
+// deflection is the dynamic relaxation's (to its residual tolerance, 1e-5 here), the run is
+// complete, and the strain energy is ½ f·u.
+TEST(LinearStaticRuns, SmallLoadAgreesWithDynamicRelaxation) {
+  auto sceneText = [](const std::string& analysis) {
+    return std::string(
+               "materials:\n  al: {E: 69e9, nu: 0.3, density: 2700}\n"
+               "geometry:\n  - {type: plate, name: plate, size: [0.254, 0.254], thickness: "
+               "6.35e-3, material: al}\n"
+               "resolution: {spacing: 0.03175}\n"
+               "boundary_conditions:\n  - {type: simply_supported, set: plate.edges}\n"
+               "loads:\n  - {type: pressure, magnitude: 1.0e3, curve: constant, follower: "
+               "false}\n"
+               "output:\n  gauges: [{name: centre, position: [0.127, 0.127, 0]}]\n"
+               "solver: {analysis: ") +
+           analysis + ", end_time: 1.0, load_steps: 1, residual_tolerance: 1e-6}\n";
+  };
+  double w[2];
+  for (int k = 0; k < 2; ++k) {
+    const Scene scene =
+        parseSceneText(sceneText(k == 0 ? "linear_static" : "quasi_static"), "small-plate.yaml");
+    const ParticleModel model = buildModel(scene);
+    RunOptions o;
+    o.quiet = true;
+    o.resultsPath = (std::filesystem::path(::testing::TempDir()) / "ls.h5").string();
+    const RunInfo info = runAnalysis(scene, model, o);
+    EXPECT_EQ(info.status, "complete");
+    const History h = ResultsReader(o.resultsPath).history();
+    w[k] = h.gaugeDisplacement[0][3 * (h.time.size() - 1) + 2];
+    if (k == 0) {
+      ASSERT_EQ(h.time.size(), 2u);
+      const double ie = h.internalEnergy.back(), we = h.externalWork.back();
+      EXPECT_NEAR(ie, we, 1e-4 * we);
+    }
+  }
+  std::printf("small plate: linear static %.9e m, dynamic relaxation %.9e m\n", w[0], w[1]);
+  EXPECT_LT(w[0], 0.0);
+  EXPECT_NEAR(w[0], w[1], 1e-4 * std::abs(w[1]));
+}
+
+// Bad use is refused with what to do: prescribed velocities, and a model that can move freely.
+TEST(LinearStaticRuns, RefusesPrescribedMotionAndMechanisms) {
+  const std::string base =
+      "materials:\n  al: {E: 69e9, nu: 0.3, density: 2700}\n"
+      "geometry:\n  - {type: plate, name: plate, size: [0.254, 0.254], thickness: 6.35e-3, "
+      "material: al}\n"
+      "resolution: {spacing: 0.03175}\n"
+      "loads:\n  - {type: pressure, magnitude: 1.0e3, curve: constant}\n"
+      "solver: {analysis: linear_static, end_time: 1.0}\n";
+  RunOptions o;
+  o.quiet = true;
+  o.resultsPath = (std::filesystem::path(::testing::TempDir()) / "ls-bad.h5").string();
+  {
+    const Scene scene = parseSceneText(base, "free.yaml");
+    const ParticleModel model = buildModel(scene);
+    try {
+      runAnalysis(scene, model, o);
+      ADD_FAILURE() << "a free plate was solved";
+    } catch (const Error& e) {
+      const std::string what = e.what();
+      EXPECT_NE(what.find("linear static"), std::string::npos) << what;
+      EXPECT_NE(what.find("fix, clamped or symmetry"), std::string::npos) << what;
+    }
+  }
+  {
+    const Scene scene = parseSceneText(
+        base +
+            "boundary_conditions:\n  - {type: prescribed_velocity, velocity: [0, 0, 1], set: "
+            "plate.edges}\n",
+        "moving.yaml");
+    const ParticleModel model = buildModel(scene);
+    try {
+      runAnalysis(scene, model, o);
+      ADD_FAILURE() << "a prescribed velocity was accepted";
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("no prescribed velocities"), std::string::npos)
+          << e.what();
+    }
+  }
 }
 
 }  // namespace
