@@ -321,6 +321,9 @@ ShellForces::ShellForces(const ParticleModel& model, const StressPoints& points,
       // only on symmetric ones (a smooth bending field of a curved shell seen in the point's
       // tangent coordinates is quadratic to leading order).
       const int nb = hgQuadratic_ ? 7 : 5;
+      // The share of the checkerboard (its weighted residual c·W(c − fit)) the quadratic fit
+      // must leave, relative to the bilinear fit's, to be used at a point.
+      constexpr double kMinQuadraticShare = 0.5;
       auto basis = [&](const std::array<double, 3>& o) {
         Eigen::Matrix<double, 7, 1> p;
         const double x = o[0] / d1, y = o[1] / d2;
@@ -341,9 +344,24 @@ ShellForces::ShellForces(const ParticleModel& model, const StressPoints& points,
         cw[j - b] = sw * checkerboard(stencil[j - b]);
       }
       if (!curved) P.col(4).setZero();
-      Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd> cod(P);
-      cod.setThreshold(1e-10);
-      const Eigen::VectorXd resid = cw - P * cod.compute(P).solve(cw);
+      auto fitResidual = [&](int columns) {
+        Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd> cod;
+        cod.setThreshold(1e-10);
+        cod.compute(P.leftCols(columns));
+        return Eigen::VectorXd(cw - P.leftCols(columns) * cod.solve(cw));
+      };
+      Eigen::VectorXd resid = fitResidual(5);
+      if (hgQuadratic_) {
+        // Where the quadratic fit takes most of the checkerboard itself (a stencil with few
+        // neighbours: an edge, a junction, a narrow web), the rest, scaled to g·c = 4, would
+        // be a large vector and a stiff, step-limiting control (measured: the full warship's
+        // stable step fell 5×). Such points keep the bilinear fit.
+        const Eigen::VectorXd quadratic = fitResidual(7);
+        if (quadratic.dot(cw) >= kMinQuadraticShare * resid.dot(cw))
+          resid = quadratic;
+        else
+          ++hgBilinearFallbacks_;
+      }
       double gc = 0.0, cc = 0.0;
       for (int j = b; j < e; ++j) {
         const double sw = std::sqrt(model.area[table.particle[j]]);

@@ -108,6 +108,9 @@ class ShellForces {
 
   const ThicknessRule& rule() const { return rule_; }
   double hourglassCoefficient() const { return hourglassQ_; }
+  /// Stress points that keep the bilinear fit under hourglass_basis: quadratic (their stencil
+  /// cannot tell the checkerboard from a quadratic field).
+  std::size_t hourglassBilinearFallbacks() const { return hgBilinearFallbacks_; }
   int thicknessPoints() const { return rule_.n; }
   /// Membership index (into the model's fiber arrays) of CSR slot j of the table.
   int slotMembership(std::size_t j) const { return slotMember_[j]; }
@@ -171,8 +174,9 @@ class ShellForces {
   bool hgQuadratic_ = false;       ///< kReproducing: γ orthogonal to quadratic fields too
   double hgCurvatureScale_ = 0.0;  ///< β of the membrane coefficient's curvature scaling
   double hourglassQm_ = 0.0;       ///< Q of the membrane hourglass stiffness
-  std::vector<int> cornerSlot_;    ///< kCellCorners: 4 per stress point, CSR slot of each corner
-  std::vector<double> hgGamma_;    ///< kReproducing: hourglass vector per CSR slot
+  std::size_t hgBilinearFallbacks_ = 0;
+  std::vector<int> cornerSlot_;  ///< kCellCorners: 4 per stress point, CSR slot of each corner
+  std::vector<double> hgGamma_;  ///< kReproducing: hourglass vector per CSR slot
   /// kReproducing: elastic hourglass stiffnesses per stress point (membrane, transverse,
   /// bending: hourglassStiffness), 0 where the point has no control
   std::vector<double> hgStiffness_;

@@ -170,7 +170,7 @@ struct SolverControls {
   /// part is what locks curved thin shells).
   double membraneHourglassCoefficient = -1.0;  ///< < 0: hourglassCoefficient
   /// β of the curvature scaling of the membrane coefficient, 1 / (1 + (β Δ² κ / t)²); 0 = off.
-  double membraneHourglassCurvature = 10.0;
+  double membraneHourglassCurvature = 3.0;
   /// "quadratic" (default): the hourglass vector leaves every quadratic field free;
   /// "bilinear": only the fields the RK basis reproduces (and the position).
   std::string hourglassBasis = "quadratic";
