@@ -208,9 +208,18 @@ void checkInputFile(const std::string& path, const std::string& expected) {
                         ", expected " + expected);
 }
 
+/// A study's case scene (run-K/scene.yaml) is an edited copy: its relative files (a .geo, a
+/// pressure table) are the original scene's, whose folder the study passes in this variable.
+constexpr const char* kSceneFileDirVariable = "SHIPRK_SCENE_FILE_DIR";
+
 shiprk::Scene readScene(const std::string& path) {
   checkInputFile(path, "a scene file (YAML)");
-  return shiprk::parseScene(path);
+  const char* dir = std::getenv(kSceneFileDirVariable);
+  if (!dir || !*dir) return shiprk::parseScene(path);
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream text;
+  text << in.rdbuf();
+  return shiprk::parseSceneText(text.str(), path, dir);
 }
 
 void printWarnings(const GlobalOptions& g, const std::vector<std::string>& warnings) {
@@ -588,6 +597,8 @@ int cmdStudy(const GlobalOptions& g, shiprk::StudyOptions opt, const std::string
   opt.tolerancePct = shiprk::parseTolerancePct(tolerance);
   opt.threads = threadsOf(g);
   if (!g.quiet) opt.say = [](const std::string& line) { std::cout << line << std::endl; };
+  // Set once, before any case is spawned (the children inherit it).
+  setenv(kSceneFileDirVariable, fs::absolute(opt.scenePath).parent_path().c_str(), 1);
   std::mutex hdf5;
   const auto runner = [&](const shiprk::Scene&, const std::string& runDir, int threads) {
     const std::string scene = (fs::path(runDir) / "scene.yaml").string();

@@ -313,8 +313,13 @@ PYBIND11_MODULE(shiprk, m) {
             return shiprk::parseScene(path);
           },
           py::arg("path"), "Reads and validates a scene file.")
-      .def_static("from_text", &shiprk::parseSceneText, py::arg("text"), py::arg("path"),
-                  "Parses scene text; `path` names it in messages and resolves relative files.")
+      .def_static(
+          "from_text",
+          [](const std::string& text, const std::string& path) {
+            return shiprk::parseSceneText(text, path);
+          },
+          py::arg("text"), py::arg("path"),
+          "Parses scene text; `path` names it in messages and resolves relative files.")
       .def_readonly("path", &shiprk::Scene::path)
       .def_readonly("text", &shiprk::Scene::text)
       .def_readonly("hash", &shiprk::Scene::hash)

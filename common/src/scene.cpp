@@ -382,8 +382,11 @@ struct MapView {
 
 class Parser {
  public:
-  Parser(const std::string& file, Scene& scene) : file_(file), scene_(scene) {
-    dir_ = file.empty() ? fs::current_path() : fs::path(file).parent_path();
+  Parser(const std::string& file, Scene& scene, const std::string& fileDir = {})
+      : file_(file), scene_(scene) {
+    dir_ = !fileDir.empty() ? fs::path(fileDir)
+           : file.empty()   ? fs::current_path()
+                            : fs::path(file).parent_path();
   }
 
   void parse(const Node& root);
@@ -1707,7 +1710,7 @@ void Parser::crossChecks() {
 
 }  // namespace
 
-Scene parseSceneText(const std::string& text, const std::string& path) {
+Scene parseSceneText(const std::string& text, const std::string& path, const std::string& fileDir) {
   Scene scene;
   scene.path = path;
   scene.text = text;
@@ -1720,7 +1723,7 @@ Scene parseSceneText(const std::string& text, const std::string& path) {
                 "invalid YAML syntax: " + e.msg +
                     ", expected indented 'key: value' lines (see docs/scene-format.md)");
   }
-  Parser parser(path, scene);
+  Parser parser(path, scene, fileDir);
   try {
     parser.parse(root);
   } catch (const LocatedError& e) {

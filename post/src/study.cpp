@@ -692,7 +692,9 @@ StudyReport runStudy(const StudyOptions& opt, const StudyRunner& runner) {
       created[k] = c;
     }
     try {
-      scenes[i] = parseSceneText(edited[i], scenePath);
+      // Relative files (a .geo, a pressure table) are the original scene's.
+      scenes[i] =
+          parseSceneText(edited[i], scenePath, fs::absolute(opt.scenePath).parent_path().string());
     } catch (const Error& e) {
       // A key that was not in the scene and that the scene refuses is a mistyped key.
       for (std::size_t k = 0; k < keys.size(); ++k)

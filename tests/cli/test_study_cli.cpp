@@ -208,3 +208,44 @@ TEST(CliStudy, GridInParallelMatchesSerialAndResumes) {
 }
 
 }  // namespace
+
+// A scene whose geometry is a .geo file beside it: each case's scene.yaml is an edited copy in
+// its run folder, and its relative files are still the original scene's (they used to be
+// looked for in the run folder, and every case failed).
+TEST(CliStudy, CaseScenesFindTheOriginalScenesRelativeFiles) {
+  const fs::path d = fs::temp_directory_path() / "shiprk_cli_study_geo";
+  const fs::path src = fs::temp_directory_path() / "shiprk_cli_study_geo_scene";
+  fs::remove_all(d);
+  fs::remove_all(src);
+  fs::create_directories(src);
+  {
+    std::ofstream geo(src / "square.geo");
+    geo << "SetFactory(\"OpenCASCADE\");\nRectangle(1) = {0, 0, 0, 0.254, 0.254};\n"
+           "Physical Surface(\"plate\") = {1};\n";
+    std::ifstream in(kScene);
+    std::stringstream text;
+    text << in.rdbuf();
+    std::string s = text.str();
+    const std::string from =
+        "  - {type: plate, name: plate, size: [0.254, 0.254], thickness: 6.35e-3, material: al}";
+    const std::size_t at = s.find(from);
+    ASSERT_NE(at, std::string::npos) << "the CLI plate scene changed";
+    s.replace(at, from.size(),
+              "  - {type: geo, name: sq, file: square.geo, thickness: 6.35e-3, material: al}");
+    const std::string bc = "set: plate.edges";
+    const std::size_t b = s.find(bc);
+    ASSERT_NE(b, std::string::npos);
+    s.replace(b, bc.size(), "box: [-0.001, -0.001, -1, 0.001, 0.255, 1]");
+    const std::string comp = "components: [plate]";
+    const std::size_t c = s.find(comp);
+    if (c != std::string::npos) s.replace(c, comp.size(), "components: [sq.plate]");
+    std::ofstream(src / "plate.yaml") << s;
+  }
+  const auto r = shiprkStudy((src / "plate.yaml").string() +
+                             " --key solver.hourglass_basis --values bilinear,quadratic -j 1 -o " +
+                             d.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  const auto rows = readCsv(d / "study.csv");
+  ASSERT_EQ(rows.size(), 3u) << r.output;
+  EXPECT_EQ(r.output.find("file not found"), std::string::npos) << r.output;
+}

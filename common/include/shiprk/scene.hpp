@@ -206,8 +206,10 @@ struct Scene {
 
 /// Reads and validates a scene file. Throws shiprk::Error ("FILE:LINE: key: what, expected").
 Scene parseScene(const std::string& path);
-/// Same, from text (path is used in messages and to resolve relative geometry files).
-Scene parseSceneText(const std::string& text, const std::string& path);
+/// Same, from text (path is used in messages and to resolve relative geometry files; with
+/// fileDir, relative files resolve there instead: an edited copy of a scene written elsewhere).
+Scene parseSceneText(const std::string& text, const std::string& path,
+                     const std::string& fileDir = {});
 
 /// Built-in materials by name (seed Table 1: "normal_steel", "low_alloy_steel"; and
 /// "aluminium_6061_t6" of the Morino panel).
