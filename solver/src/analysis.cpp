@@ -703,7 +703,7 @@ RunInfo runAnalysis(const Scene& scene, const ParticleModel& model, const RunOpt
       const std::string where =
           particleWhere(model, static_cast<std::size_t>(st.indefiniteParticle));
       throw Error("solver: no stable step exists: the linearised stiffness is not positive (the " +
-                  st.indefiniteBlock + " power iteration converged to the eigenvalue " +
+                  st.indefiniteBlock + " Lanczos estimate found the Rayleigh quotient " +
                   num(st.indefiniteEigenvalue) + " 1/s² < 0), its mode concentrated at " + where +
                   ". A stiffness that is not positive comes from fibers that point against the "
                   "normals of the cells round them: a support domain reaching across a fold of "

@@ -1,6 +1,8 @@
-// Stable step by power iteration on M⁻¹K (docs/solver.md).
+// Stable step by Lanczos on M^{-1/2} K M^{-1/2} with the residual bound of its largest Ritz
+// value (docs/solver.md).
 #include "time_step.hpp"
 
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -12,90 +14,212 @@ namespace {
 
 enum class Block { kAll, kTranslation, kRotation };
 
-/// Largest eigenvalue of M⁻¹K restricted to a block, by power iteration in the M inner product
-/// (the Rayleigh quotient of the last iterate, a lower bound that converges to λ_max).
-/// `where` is the particle that dominates the last iterate; a negative eigenvalue is written to
-/// `negative` (and 0 returned).
-double largestEigenvalue(ShellForces& forces, const LumpedMass& mass, Block block, int iterations,
-                         double& negative, long& where) {
-  const std::size_t n = mass.mass.size();
-  std::vector<double> u(3 * n, 0.0), t(3 * n, 0.0), f, m;
-  // Deterministic start vector with every dof excited (a fixed LCG, not std::rand).
-  std::uint64_t seed = 0x9E3779B97F4A7C15ull;
-  auto next = [&seed]() {
-    seed = seed * 6364136223846793005ull + 1442695040888963407ull;
-    return static_cast<double>(seed >> 11) / 9007199254740992.0 * 2.0 - 1.0;
-  };
-  const bool useT = block != Block::kRotation, useR = block != Block::kTranslation;
-  for (std::size_t i = 0; i < 3 * n; ++i) {
-    const double a = next(), b = next();
-    u[i] = useT ? a : 0.0;
-    t[i] = useR ? b : 0.0;
+/// Entries per partial sum of the reductions: fixed, so that the sums are the same bits for any
+/// thread count (each chunk is summed in index order, the chunks in chunk order).
+constexpr std::size_t kChunk = 4096;
+
+std::size_t chunks(std::size_t n) { return (n + kChunk - 1) / kChunk; }
+
+double dot(const std::vector<double>& a, const std::vector<double>& b, std::vector<double>& part) {
+  const std::size_t n = a.size(), nc = chunks(n);
+  part.assign(nc, 0.0);
+#pragma omp parallel for schedule(static)
+  for (std::size_t c = 0; c < nc; ++c) {
+    const std::size_t lo = c * kChunk, hi = std::min(n, lo + kChunk);
+    double s = 0.0;
+    for (std::size_t i = lo; i < hi; ++i) s += a[i] * b[i];
+    part[c] = s;
   }
-  double lambda = 0.0;
-  for (int it = 0; it < iterations; ++it) {
-    // Normalise in the M inner product.
-    double mn = 0.0;
-    for (std::size_t i = 0; i < n; ++i)
-      for (int d = 0; d < 3; ++d)
-        mn += mass.mass[i] * u[3 * i + d] * u[3 * i + d] +
-              mass.inertia[i] * t[3 * i + d] * t[3 * i + d];
-    if (!(mn > 0.0)) return 0.0;
-    const double s = 1.0 / std::sqrt(mn);
-    for (std::size_t i = 0; i < 3 * n; ++i) u[i] *= s, t[i] *= s;
-    forces.applyStiffness(u, t, f, m);
-    double rq = 0.0;
-    for (std::size_t i = 0; i < 3 * n; ++i) {
-      if (useT) rq += u[i] * f[i];
-      if (useR) rq += t[i] * m[i];
+  double s = 0.0;
+  for (const double p : part) s += p;
+  return s;
+}
+
+/// z ← z − Σ_q (q·z) q over the stored basis (classical Gram–Schmidt, one pass). The basis is
+/// kept in single precision: the coefficients are at the level of the rounding of the
+/// three-term recurrence, so the stored vectors' rounding (1e-7) enters at the level of their
+/// product, and the basis takes half the memory (docs/solver.md).
+void orthogonalise(const std::vector<std::vector<float>>& basis, std::vector<double>& z,
+                   std::vector<double>& part) {
+  const std::size_t n = z.size(), nc = chunks(n), nq = basis.size();
+  part.assign(nq * nc, 0.0);
+#pragma omp parallel for schedule(static)
+  for (std::size_t c = 0; c < nc; ++c) {
+    const std::size_t lo = c * kChunk, hi = std::min(n, lo + kChunk);
+    for (std::size_t q = 0; q < nq; ++q) {
+      const float* v = basis[q].data();
+      double s = 0.0;
+      for (std::size_t i = lo; i < hi; ++i) s += static_cast<double>(v[i]) * z[i];
+      part[q * nc + c] = s;
     }
-    lambda = rq;
-    for (std::size_t i = 0; i < n; ++i)
-      for (int d = 0; d < 3; ++d) {
-        u[3 * i + d] = useT ? f[3 * i + d] / mass.mass[i] : 0.0;
-        t[3 * i + d] = useR ? m[3 * i + d] / mass.inertia[i] : 0.0;
-      }
   }
+  std::vector<double> coef(nq, 0.0);
+  for (std::size_t q = 0; q < nq; ++q)
+    for (std::size_t c = 0; c < nc; ++c) coef[q] += part[q * nc + c];
+#pragma omp parallel for schedule(static)
+  for (std::size_t c = 0; c < nc; ++c) {
+    const std::size_t lo = c * kChunk, hi = std::min(n, lo + kChunk);
+    for (std::size_t q = 0; q < nq; ++q) {
+      const float* v = basis[q].data();
+      const double a = coef[q];
+      for (std::size_t i = lo; i < hi; ++i) z[i] -= a * static_cast<double>(v[i]);
+    }
+  }
+}
+
+/// The extreme Ritz values of M⁻¹K restricted to a block, by Lanczos on the symmetric
+/// B = M^{-1/2} K M^{-1/2} (the same spectrum), with full reorthogonalisation.
+struct Extremes {
+  double ritz = 0.0;      ///< largest Ritz value θ: a Rayleigh quotient, so θ ≤ λ_max [1/s²]
+  double residual = 0.0;  ///< ‖B y − θ y‖ = β_k |s_k| of its unit Ritz vector y [1/s²]
+  double bottom = 0.0;  ///< smallest Ritz value: ≥ λ_min; below 0 the stiffness is not positive
+  long where = -1;      ///< particle with the largest share of the top Ritz vector
+  long whereBottom = -1;       ///< the same for the bottom Ritz vector
+  int steps = 0;               ///< Lanczos steps (products with K)
+  std::vector<double> vector;  ///< top Ritz vector y (unit, in the scaled coordinates M^{1/2} x)
+};
+
+/// Lanczos on a block (see Extremes). Stops when the residual bound is below tolerance × θ and
+/// θ + residual ≥ floor (a lower bound of λ_max known from elsewhere), or after maxSteps. The
+/// start vector is a fixed pseudo-random one (unit), plus the unit vectors startT, startR on
+/// the translations and rotations where given.
+Extremes lanczos(ShellForces& forces, const LumpedMass& mass, Block block, int maxSteps,
+                 double tolerance, double floor = 0.0, const std::vector<double>* startT = nullptr,
+                 const std::vector<double>* startR = nullptr) {
+  const std::size_t n = mass.mass.size();
+  const bool useT = block != Block::kRotation, useR = block != Block::kTranslation;
+  const std::size_t offR = useT ? 3 * n : 0, len = (useT ? 3 * n : 0) + (useR ? 3 * n : 0);
+  Extremes out;
+  if (len == 0 || maxSteps < 1) return out;
+  // M^{-1/2} on the block's dofs.
+  std::vector<double> w(len);
+  for (std::size_t i = 0; i < n; ++i)
+    for (int d = 0; d < 3; ++d) {
+      if (useT) w[3 * i + d] = 1.0 / std::sqrt(mass.mass[i]);
+      if (useR) w[offR + 3 * i + d] = 1.0 / std::sqrt(mass.inertia[i]);
+    }
+  // Deterministic start vector with every dof excited (a fixed LCG, not std::rand).
+  std::vector<double> q(len), part;
   {
-    // u, t hold M⁻¹K of the last normalised iterate; its M-norm share per particle says where
-    // the mode lives: the particle that limits the step, or that carries a non-positive mode.
-    if (lambda < 0.0) negative = lambda;
+    std::uint64_t seed = 0x9E3779B97F4A7C15ull;
+    auto next = [&seed]() {
+      seed = seed * 6364136223846793005ull + 1442695040888963407ull;
+      return static_cast<double>(seed >> 11) / 9007199254740992.0 * 2.0 - 1.0;
+    };
+    for (std::size_t i = 0; i < 3 * n; ++i) {
+      const double a = next(), b = next();
+      if (useT) q[i] = a;
+      if (useR) q[offR + i] = b;
+    }
+    const double s = 1.0 / std::sqrt(dot(q, q, part));
+    for (double& x : q) x *= s;
+    if (startT && useT)
+      for (std::size_t i = 0; i < 3 * n; ++i) q[i] += (*startT)[i];
+    if (startR && useR)
+      for (std::size_t i = 0; i < 3 * n; ++i) q[offR + i] += (*startR)[i];
+    const double t = 1.0 / std::sqrt(dot(q, q, part));
+    for (double& x : q) x *= t;
+  }
+  std::vector<double> u(3 * n, 0.0), t(3 * n, 0.0), f, m, z(len), prev;
+  auto apply = [&](const std::vector<double>& x, std::vector<double>& y) {
+    for (std::size_t i = 0; i < 3 * n; ++i) {
+      u[i] = useT ? w[i] * x[i] : 0.0;
+      t[i] = useR ? w[offR + i] * x[offR + i] : 0.0;
+    }
+    forces.applyStiffness(u, t, f, m);
+    for (std::size_t i = 0; i < 3 * n; ++i) {
+      if (useT) y[i] = w[i] * f[i];
+      if (useR) y[offR + i] = w[offR + i] * m[i];
+    }
+  };
+  // The basis (single precision) for the reorthogonalisation and the Ritz vectors; the current
+  // and the previous vector of the recurrence in double.
+  std::vector<std::vector<float>> basis;
+  std::vector<double> alpha, beta;
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> tri;
+  for (int j = 0; j < maxSteps; ++j) {
+    basis.emplace_back(q.begin(), q.end());
+    apply(q, z);
+    const double a = dot(q, z, part);
+    alpha.push_back(a);
+    const double bPrev = j > 0 ? beta[j - 1] : 0.0;
+    for (std::size_t i = 0; i < len; ++i) z[i] -= a * q[i] + (j > 0 ? bPrev * prev[i] : 0.0);
+    orthogonalise(basis, z, part);
+    const double b = std::sqrt(dot(z, z, part));
+    const Eigen::Index k = j + 1;
+    const Eigen::VectorXd diag = Eigen::Map<const Eigen::VectorXd>(alpha.data(), k);
+    const Eigen::VectorXd sub = Eigen::Map<const Eigen::VectorXd>(beta.data(), k - 1);
+    tri.computeFromTridiagonal(diag, sub, Eigen::ComputeEigenvectors);
+    out.ritz = tri.eigenvalues()(k - 1);
+    out.bottom = tri.eigenvalues()(0);
+    out.residual = b * std::abs(tri.eigenvectors()(k - 1, k - 1));
+    out.steps = static_cast<int>(k);
+    // An invariant subspace (β = 0 to rounding) makes the Ritz values eigenvalues.
+    const double scale = std::max(std::abs(out.ritz), std::abs(out.bottom));
+    if (!(b > 1e-13 * scale)) {
+      out.residual = 0.0;
+      break;
+    }
+    if ((out.residual <= tolerance * out.ritz && out.ritz + out.residual >= floor) || k == maxSteps)
+      break;
+    beta.push_back(b);
+    prev.swap(q);
+    q.resize(len);
+    for (std::size_t i = 0; i < len; ++i) q[i] = z[i] / b;
+  }
+  // Ritz vectors of the top and the bottom value; a particle's share of the M-norm is the sum
+  // of its squared (scaled) entries.
+  const Eigen::Index k = out.steps;
+  auto ritzVector = [&](Eigen::Index col, long& where) {
+    std::vector<double> y(len, 0.0);
+    for (Eigen::Index i = 0; i < k; ++i) {
+      const double s = tri.eigenvectors()(i, col);
+      const float* v = basis[static_cast<std::size_t>(i)].data();
+      for (std::size_t p = 0; p < len; ++p) y[p] += s * static_cast<double>(v[p]);
+    }
     double best = -1.0;
     for (std::size_t i = 0; i < n; ++i) {
       double e = 0.0;
-      for (int d = 0; d < 3; ++d)
-        e += mass.mass[i] * u[3 * i + d] * u[3 * i + d] +
-             mass.inertia[i] * t[3 * i + d] * t[3 * i + d];
+      for (int d = 0; d < 3; ++d) {
+        if (useT) e += y[3 * i + d] * y[3 * i + d];
+        if (useR) e += y[offR + 3 * i + d] * y[offR + 3 * i + d];
+      }
       if (e > best) best = e, where = static_cast<long>(i);
     }
-  }
-  return std::max(lambda, 0.0);
+    return y;
+  };
+  ritzVector(0, out.whereBottom);
+  out.vector = ritzVector(k - 1, out.where);
+  return out;
 }
 
 }  // namespace
 
 StableStep estimateStableStep(ShellForces& forces, LumpedMass& mass, const ParticleModel& model,
                               const StressPoints& points, bool scaleRotationalInertia,
-                              int iterations, double rotationalMargin, double referenceOmega) {
+                              int iterations, double rotationalMargin, double referenceOmega,
+                              double tolerance) {
   StableStep r;
-  r.iterations = iterations;
   if (mass.inertiaScale != 1.0)
     for (auto& j : mass.inertia) j /= mass.inertiaScale;
   mass.inertiaScale = 1.0;
-  auto estimate = [&](Block b, const char* name) {
-    double negative = 0.0;
-    long where = -1;
-    const double l = largestEigenvalue(forces, mass, b, iterations, negative, where);
-    if (b == Block::kAll) r.limitingParticle = where;
-    if (negative < 0.0 && where >= 0 && r.indefiniteParticle < 0) {
+  // λ_max of each block (0 where the block is not positive).
+  auto estimate = [&](const Extremes& e, const char* name) {
+    r.products += e.steps;
+    // A negative Ritz value is the Rayleigh quotient of a vector: the stiffness is not
+    // positive. Rounding leaves the null space (rigid modes, drilling rotations) at O(ε) θ.
+    const bool negative = e.bottom < -kIndefiniteFraction * std::abs(e.ritz);
+    if (negative && e.whereBottom >= 0 && r.indefiniteParticle < 0) {
       r.indefiniteBlock = name;
-      r.indefiniteEigenvalue = negative;
-      r.indefiniteParticle = where;
+      r.indefiniteEigenvalue = e.bottom;
+      r.indefiniteParticle = e.whereBottom;
     }
-    return std::sqrt(l);
+    return negative ? 0.0 : std::max(e.ritz + e.residual, 0.0);
   };
-  r.omegaTranslational = estimate(Block::kTranslation, "translational");
-  r.omegaRotational = estimate(Block::kRotation, "rotational");
+  const Extremes et = lanczos(forces, mass, Block::kTranslation, iterations, tolerance);
+  const Extremes er = lanczos(forces, mass, Block::kRotation, iterations, tolerance);
+  r.omegaTranslational = std::sqrt(estimate(et, "translational"));
+  r.omegaRotational = std::sqrt(estimate(er, "rotational"));
   const double omegaRef = std::max(r.omegaTranslational, referenceOmega);
   if (scaleRotationalInertia && omegaRef > 0.0 && rotationalMargin * r.omegaRotational > omegaRef) {
     const double ratio = rotationalMargin * r.omegaRotational / omegaRef;
@@ -103,7 +227,19 @@ StableStep estimateStableStep(ShellForces& forces, LumpedMass& mass, const Parti
     for (auto& j : mass.inertia) j *= mass.inertiaScale;
   }
   r.inertiaScale = mass.inertiaScale;
-  r.omegaMax = estimate(Block::kAll, "full");
+  // The full system starts from the blocks' top Ritz vectors (plus the pseudo-random vector):
+  // its highest mode is mostly one of them. Each block's Ritz value is a Rayleigh quotient of
+  // the full system too (the rotational one divided by the inertia scale), so the full bound
+  // is not accepted below them.
+  const double floor = std::max(et.ritz, er.ritz / mass.inertiaScale);
+  const Extremes ea =
+      lanczos(forces, mass, Block::kAll, iterations, tolerance, floor, &et.vector, &er.vector);
+  // Not converged in `iterations` steps below a known lower bound (not seen): that bound.
+  const double full = estimate(ea, "full");
+  r.omegaMax = std::sqrt(full > 0.0 ? std::max(full, floor) : 0.0);
+  r.omegaMaxRitz = std::sqrt(std::max(ea.ritz, 0.0));
+  r.limitingParticle = ea.where;
+  r.iterations = ea.steps;
   r.critical = r.omegaMax > 0.0 ? 2.0 / r.omegaMax : 0.0;
 
   r.elementBound = 0.0;

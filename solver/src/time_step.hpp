@@ -1,6 +1,6 @@
-// Stable time step of the explicit shell (docs/solver.md): power iteration on M⁻¹K, the linearised
-// internal-force operator at the reference state (translations and rotations), and the
-// element-like bound Δ_min / c for the report.
+// Stable time step of the explicit shell (docs/solver.md): Lanczos on M⁻¹K, the linearised
+// internal-force operator at the reference state (translations and rotations), with the residual
+// bound of its largest Ritz value, and the element-like bound Δ_min / c for the report.
 #pragma once
 
 #include <string>
@@ -10,18 +10,30 @@
 
 namespace shiprk {
 
+/// Lanczos stops when the residual bound of its largest Ritz value θ is below this fraction of
+/// θ: the estimate of λ_max = ω_max² is then within 1% above the Rayleigh quotient θ ≤ λ_max.
+constexpr double kStableStepTolerance = 0.01;
+/// A smallest Ritz value below −kIndefiniteFraction × the largest marks a block as not positive
+/// (rounding leaves the null space, rigid modes and drilling rotations, near 1e-13 of it).
+constexpr double kIndefiniteFraction = 1e-6;
+
 struct StableStep {
-  double omegaMax = 0.0;            ///< largest circular frequency of the full system [rad/s]
+  /// Largest circular frequency of the full system [rad/s]: the square root of the Lanczos
+  /// bound θ + ‖B y − θ y‖, an upper bound of it (docs/solver.md for the argument).
+  double omegaMax = 0.0;
   double critical = 0.0;            ///< 2 / ω_max [s]: central difference is unstable above it
-  double omegaTranslational = 0.0;  ///< largest frequency with rotations held [rad/s]
-  double omegaRotational = 0.0;  ///< largest frequency with translations held (unscaled J) [rad/s]
+  double omegaTranslational = 0.0;  ///< largest frequency with rotations held [rad/s] (bound)
+  /// Largest frequency with translations held (unscaled J) [rad/s] (bound).
+  double omegaRotational = 0.0;
   double elementBound = 0.0;  ///< min over stress points of Δ_s / c, c = sqrt(E/(ρ(1−ν²))) [s]
   double inertiaScale = 1.0;  ///< factor applied to the rotational inertia
-  int iterations = 0;
-  /// Where a block's power iteration converged to a negative eigenvalue (a stiffness that is
-  /// not positive, so no stable step exists): that block ("translational", "rotational" or
-  /// "full"), the Rayleigh quotient [1/s²] and the particle holding the largest share of the
-  /// mode's kinetic norm. Empty / −1 when every block is positive.
+  double omegaMaxRitz = 0.0;  ///< sqrt of the largest Ritz value: a lower bound of ω_max [rad/s]
+  int iterations = 0;         ///< Lanczos steps of the full estimate
+  int products = 0;           ///< products with K over the three estimates
+  /// Where a block's Lanczos found a negative Ritz value (a stiffness that is not positive, so
+  /// no stable step exists; that block's ω is then 0): that block ("translational",
+  /// "rotational" or "full"), the Ritz value [1/s²] and the particle holding the largest share
+  /// of its Ritz vector's kinetic norm. Empty / −1 when every block is positive.
   std::string indefiniteBlock;
   double indefiniteEigenvalue = 0.0;
   long indefiniteParticle = -1;
@@ -35,11 +47,13 @@ struct StableStep {
 /// the final estimate. The reference is the translational ω_max, or referenceOmega where that
 /// is higher: a run forced to a smaller step than the translational one needs (solver.time_step)
 /// passes the frequency that step is stable for, so the inertia is scaled no more than that
-/// step needs (the scaling is not free: docs/solver.md). Power iteration converges to ω_max
-/// from below; `iterations` per estimate.
+/// step needs (the scaling is not free: docs/solver.md). Each of the three estimates
+/// (translational, rotational, full) runs Lanczos until its residual bound is within
+/// `tolerance` of its Ritz value, at most `iterations` steps (each a product with K and a
+/// stored basis vector of 4 bytes per dof of the block).
 StableStep estimateStableStep(ShellForces& forces, LumpedMass& mass, const ParticleModel& model,
                               const StressPoints& points, bool scaleRotationalInertia,
                               int iterations = 40, double rotationalMargin = 1.0,
-                              double referenceOmega = 0.0);
+                              double referenceOmega = 0.0, double tolerance = kStableStepTolerance);
 
 }  // namespace shiprk

@@ -36,6 +36,19 @@ inline Material elasticSteel(double nu = 0.3) {
   return m;
 }
 
+/// Particle areas A_I = a quarter of each adjacent cell's area (for quad cells; again after the
+/// particles have moved).
+inline void quarterCellAreas(ParticleModel& m) {
+  m.area.assign(m.numParticles(), 0.0);
+  for (std::size_t cell = 0; cell < m.numCells(); ++cell) {
+    Vec3 centroid, normal;
+    double a = 0.0;
+    m.cellGeometry(cell, centroid, a, normal);
+    for (int k = m.cellOffset[cell]; k < m.cellOffset[cell + 1]; ++k)
+      m.area[m.cellNodes[k]] += 0.25 * a;
+  }
+}
+
 inline ParticleModel makePlateModel(int nx, int ny, double lx, double ly, double thickness,
                                     const Material& material, double jitter = 0.0,
                                     unsigned seed = 1) {
@@ -95,14 +108,7 @@ inline ParticleModel makePlateModel(int nx, int ny, double lx, double ly, double
   m.components.push_back(c);
   m.materials.push_back(material);
 
-  m.area.assign(n, 0.0);
-  for (std::size_t cell = 0; cell < m.numCells(); ++cell) {
-    Vec3 centroid, normal;
-    double a = 0.0;
-    m.cellGeometry(cell, centroid, a, normal);
-    for (int k = m.cellOffset[cell]; k < m.cellOffset[cell + 1]; ++k)
-      m.area[m.cellNodes[k]] += 0.25 * a;
-  }
+  quarterCellAreas(m);
 
   std::vector<int> edges, x0, x1, y0, y1;
   for (int j = 0; j < ny; ++j)
@@ -131,6 +137,25 @@ inline ParticleModel makePlateModel(int nx, int ny, double lx, double ly, double
   m.particleSets["centre"] = {centre};
 
   m.nominalSpacing = std::max(dx, dy);
+  return m;
+}
+
+/// A cylindrical patch of radius R about the y axis: the arc parameter of a plate (arc length
+/// 2 θ0 R, θ ∈ [−θ0, θ0], y ∈ [0, L]) wrapped onto the cylinder, fibers radial (outward), areas
+/// a quarter of each adjacent cell's.
+inline ParticleModel makeCylinderPatch(int nt, int ny, double R, double theta0, double L,
+                                       double jitter, const Material& mat,
+                                       double thickness = 0.01) {
+  ParticleModel m = makePlateModel(nt, ny, 2.0 * theta0 * R, L, thickness, mat, jitter, 7);
+  for (std::size_t i = 0; i < m.numParticles(); ++i) {
+    const double th = m.x[i] / R - theta0;
+    m.x[i] = R * std::sin(th);
+    m.z[i] = R * std::cos(th);
+    m.fiber[3 * i] = std::sin(th);
+    m.fiber[3 * i + 1] = 0.0;
+    m.fiber[3 * i + 2] = std::cos(th);
+  }
+  quarterCellAreas(m);
   return m;
 }
 

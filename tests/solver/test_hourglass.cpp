@@ -448,10 +448,11 @@ TEST(Hourglass, FreePlateCheckerboardVelocityStaysBounded) {
 namespace shiprk {
 namespace {
 
-// How far the 40-iteration power estimate of ω_max is from a far better converged one (the §4.1
-// plate's grid, 27 × 27, aluminium, h = 6.35 mm), with and without hourglass control. The
-// estimate approaches ω_max from below, so the safety factor (default 0.9) must cover the gap:
-// measured 0.43% against 2000 iterations; asserted within 2% of 400 iterations.
+// How far the stable-step estimate (Lanczos, stopped at a residual bound within 1% of the
+// Ritz value) is from a far better converged one (400 steps at most, bound within 1e-7), on the
+// §4.1 plate's grid (27 × 27, aluminium, h = 6.35 mm), with and without hourglass control. The
+// estimate is an upper bound of ω_max² (docs/solver.md): it is above the converged run's Ritz
+// value, a lower bound, and at most 1% (in ω²) above its bound.
 TEST(Hourglass, StableStepEstimateConvergence) {
   Material al;
   al.name = "al";
@@ -464,15 +465,20 @@ TEST(Hourglass, StableStepEstimateConvergence) {
   for (double Q : {0.0, 0.1}) {
     ShellForces forces(model, points, table, 3, Q, HourglassVector::kReproducing);
     LumpedMass mass = lumpedMass(model, points, table);
-    const StableStep a = estimateStableStep(forces, mass, model, points, false, 40);
-    const StableStep b = estimateStableStep(forces, mass, model, points, false, 400);
+    const StableStep a = estimateStableStep(forces, mass, model, points, false);
+    const StableStep b =
+        estimateStableStep(forces, mass, model, points, false, 400, 1.0, 0.0, 1e-7);
     std::printf(
-        "Q = %.2f: omega_max 40 it %.5e, 400 it %.5e (ratio %.4f); translational %.4e / "
-        "%.4e, rotational %.4e / %.4e rad/s\n",
-        Q, a.omegaMax, b.omegaMax, b.omegaMax / a.omegaMax, a.omegaTranslational,
-        b.omegaTranslational, a.omegaRotational, b.omegaRotational);
-    EXPECT_GE(b.omegaMax, a.omegaMax * (1.0 - 1e-9));
-    EXPECT_LT(b.omegaMax, 1.02 * a.omegaMax);
+        "Q = %.2f: omega_max %.6e (%d steps, %d products), converged %.6e .. %.6e (%d steps); "
+        "estimate / converged %.5f; translational %.5e / %.5e, rotational %.5e / %.5e rad/s\n",
+        Q, a.omegaMax, a.iterations, a.products, b.omegaMaxRitz, b.omegaMax, b.iterations,
+        a.omegaMax / b.omegaMax, a.omegaTranslational, b.omegaTranslational, a.omegaRotational,
+        b.omegaRotational);
+    EXPECT_LT(b.omegaMax, b.omegaMaxRitz * (1.0 + 1e-7));
+    EXPECT_GE(a.omegaMax, b.omegaMaxRitz);
+    EXPECT_LE(a.omegaMax, b.omegaMax * std::sqrt(1.0 + kStableStepTolerance));
+    EXPECT_GE(a.omegaTranslational, b.omegaTranslational * (1.0 - 1e-7));
+    EXPECT_GE(a.omegaRotational, b.omegaRotational * (1.0 - 1e-7));
   }
 }
 

@@ -40,29 +40,6 @@ Material steel(double nu = 0.3) {
   return m;
 }
 
-/// A cylindrical patch of radius R about the y axis (as in test_shape_functions.cpp): the arc
-/// parameter of a plate wrapped onto the cylinder, fibers radial.
-ParticleModel makeCylinderPatch(int nt, int ny, double R, double theta0, double L, double jitter,
-                                const Material& mat) {
-  ParticleModel m = makePlateModel(nt, ny, 2.0 * theta0 * R, L, 0.01, mat, jitter, 7);
-  for (std::size_t i = 0; i < m.numParticles(); ++i) {
-    const double th = m.x[i] / R - theta0;
-    m.x[i] = R * std::sin(th);
-    m.z[i] = R * std::cos(th);
-    m.fiber[3 * i] = std::sin(th);
-    m.fiber[3 * i + 1] = 0.0;
-    m.fiber[3 * i + 2] = std::cos(th);
-  }
-  m.area.assign(m.numParticles(), 0.0);
-  for (std::size_t c = 0; c < m.numCells(); ++c) {
-    Vec3 cen, nrm;
-    double a = 0;
-    m.cellGeometry(c, cen, a, nrm);
-    for (int k = m.cellOffset[c]; k < m.cellOffset[c + 1]; ++k) m.area[m.cellNodes[k]] += 0.25 * a;
-  }
-  return m;
-}
-
 /// A plate (z = 0, [0,1]², n × n) with a web standing on its line y = 0.5 (x–z plane,
 /// z ∈ [0, hw], n × nw particles); the junction particles are shared and belong to both.
 ParticleModel makeTeeModel(int n, int nw, double hw) {
