@@ -33,7 +33,7 @@ using shiprk::testing::runShiprkStdout;
 
 namespace {
 
-// The CLI test plate run ten times longer (2 597 steps, ~1–3 s), a checkpoint every 200 steps.
+// The CLI test plate run ten times longer (2 613 steps, ~1–3 s), a checkpoint every 200 steps.
 const char* kScene = R"(title: restart test plate
 materials:
   al: {E: 69e9, nu: 0.3, density: 2700, yield_stress: 2.068e8}
@@ -50,7 +50,7 @@ output:
 solver: {end_time: 3e-3, checkpoint_steps: 200}
 )";
 
-/// kScene run 10 times longer (25 970 steps, about 1 s on an idle core): the signal tests need the
+/// kScene run 10 times longer (26 130 steps, about 1 s on an idle core): the signal tests need the
 /// run still going when the signal arrives, some time after the first checkpoint appeared, also
 /// on a loaded machine (on kScene the loop after step 200 lasts about 0.1 s).
 std::string longScene() {
@@ -178,7 +178,7 @@ TEST_F(Restart, SigkillAtARandomStepThenRestartGivesTheSameBits) {
   // Time of the loop after the first checkpoint, from the reference run's log.
   const std::string refLog = readFile(ref_ / "run.log");
   std::smatch m;
-  ASSERT_TRUE(std::regex_search(refLog, m, std::regex(R"(done: 2597 steps in ([0-9.]+)s)")))
+  ASSERT_TRUE(std::regex_search(refLog, m, std::regex(R"(done: 2613 steps in ([0-9.]+)s)")))
       << refLog;
   const double loopSeconds = std::stod(m[1]);
   double fraction = std::uniform_real_distribution<double>(0.05, 0.8)(rng);
@@ -208,9 +208,9 @@ TEST_F(Restart, SigkillAtARandomStepThenRestartGivesTheSameBits) {
     const std::string log = readFile(out / "run.log");
     std::smatch at;
     ASSERT_TRUE(std::regex_search(
-        log, at, std::regex(R"(restart: continuing from .* at step (\d+) of 2597)")))
+        log, at, std::regex(R"(restart: continuing from .* at step (\d+) of 2613)")))
         << log;
-    std::printf("continued from the checkpoint at step %s of 2597\n", at[1].str().c_str());
+    std::printf("continued from the checkpoint at step %s of 2613\n", at[1].str().c_str());
     EXPECT_FALSE(fs::exists(out / "checkpoint.h5"));
     EXPECT_FALSE(fs::exists(out / "checkpoint-frames"));
     expectSameResults(ref_ / "results.h5", out / "results.h5");
@@ -341,14 +341,14 @@ TEST_F(Restart, AWriteFailureAtTheEndLeavesACheckpointThatFinishes) {
       << r.output;
   EXPECT_NE(r.output.find("Is a directory"), std::string::npos) << r.output;
   EXPECT_EQ(r.output.find("disk full"), std::string::npos) << r.output;
-  EXPECT_NE(r.output.find("(step 2597) is intact"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("(step 2613) is intact"), std::string::npos) << r.output;
   ASSERT_TRUE(fs::exists(out / "checkpoint.h5"));
   fs::remove_all(out / "results.h5.tmp");
   const auto rest = runShiprk("run " + scene() + " -o " + out.string() + " -j 1 -q --restart");
   ASSERT_EQ(rest.status, 0) << rest.output;
   EXPECT_NE(
       readFile(out / "run.log")
-          .find("continuing from " + (out / "checkpoint.h5").string() + " at step 2597 of 2597"),
+          .find("continuing from " + (out / "checkpoint.h5").string() + " at step 2613 of 2613"),
       std::string::npos);
   expectSameResults(ref_ / "results.h5", out / "results.h5");
   EXPECT_FALSE(fs::exists(out / "checkpoint.h5"));
@@ -361,7 +361,7 @@ TEST_F(Restart, DiskFullMidRunStopsCleanlyAndTheLastCheckpointContinues) {
   // the same order as any run of this scene into an empty directory).
   const std::string refLog = readFile(ref_ / "run.log");
   const std::regex line(
-      R"(checkpoint: step (\d+) of 2597 .*; (\d+) bytes written by this process)");
+      R"(checkpoint: step (\d+) of 2613 .*; (\d+) bytes written by this process)");
   std::vector<unsigned long long> bytes;
   for (auto it = std::sregex_iterator(refLog.begin(), refLog.end(), line);
        it != std::sregex_iterator(); ++it)
@@ -391,13 +391,13 @@ TEST_F(Restart, DiskFullMidRunStopsCleanlyAndTheLastCheckpointContinues) {
 
   const auto rest = runShiprk("run " + scene() + " -o " + out.string() + " -j 1 -q --restart");
   ASSERT_EQ(rest.status, 0) << rest.output;
-  EXPECT_NE(readFile(out / "run.log").find("at step 200 of 2597"), std::string::npos);
+  EXPECT_NE(readFile(out / "run.log").find("at step 200 of 2613"), std::string::npos);
   expectSameResults(ref_ / "results.h5", out / "results.h5");
 }
 
 // -q keeps progress off the terminal; OUT/run.log has every line with a UTC timestamp.
 TEST_F(Restart, RunLogRecordsProgressEvenWithQuiet) {
-  for (const char* progress : {"stable step", "checkpoint: step 200", "done: 2597 steps"})
+  for (const char* progress : {"stable step", "checkpoint: step 200", "done: 2613 steps"})
     EXPECT_EQ(refRun_.output.find(progress), std::string::npos) << refRun_.output;
   const std::string log = readFile(ref_ / "run.log");
   const std::regex stamped(R"(^\d{4}-\d\d-\d\dT\d\d:\d\d:\d\d\.\d{3}Z  \S)");
@@ -406,8 +406,8 @@ TEST_F(Restart, RunLogRecordsProgressEvenWithQuiet) {
   for (std::string l; std::getline(lines, l); ++n)
     EXPECT_TRUE(std::regex_search(l, stamped)) << "line without a timestamp: " << l;
   EXPECT_GT(n, 10);
-  for (const char* progress : {"shiprk 0.", "stable step", "checkpoint: step 200 of 2597",
-                               "done: 2597 steps", "run: 2597 steps", "results: "})
+  for (const char* progress : {"shiprk 0.", "stable step", "checkpoint: step 200 of 2613",
+                               "done: 2613 steps", "run: 2613 steps", "results: "})
     EXPECT_NE(log.find(progress), std::string::npos) << progress << " not in\n" << log;
 
   // Without -q the same progress lines reach the terminal.
