@@ -218,7 +218,8 @@ void printPhases(const shiprk::Scene& scene, const shiprk::ParticleModel& model,
       "  phases (%d thread%s): stress points %.3f s, shape functions %.3f s, VCI %.3f s (%s, %d "
       "CG iterations, K %zu nonzeros, coarse %zu unknowns / factor %zu nonzeros, mismatch %.2e -> "
       "%.2e m), particle table "
-      "%.3f s, mass %.3f s, force set-up %.3f s, stable step %.3f s (%d products with K, Lanczos)\n",
+      "%.3f s, mass %.3f s, force set-up %.3f s, stable step %.3f s (%d products with K, "
+      "Lanczos)\n",
       threads, threads > 1 ? "s" : "", tPoints, tTable, tVci, vci.twoLevel ? "two-level" : "Jacobi",
       vci.iterations, vci.matrixNonZeros, vci.coarseUnknowns, vci.factorNonZeros,
       vci.mismatchBefore, vci.mismatchAfter, tParticle, tMass, tForces, tStable, st.products);
