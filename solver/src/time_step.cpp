@@ -234,9 +234,11 @@ StableStep estimateStableStep(ShellForces& forces, LumpedMass& mass, const Parti
   const double floor = std::max(et.ritz, er.ritz / mass.inertiaScale);
   const Extremes ea =
       lanczos(forces, mass, Block::kAll, iterations, tolerance, floor, &et.vector, &er.vector);
-  // Not converged in `iterations` steps below a known lower bound (not seen): that bound.
   const double full = estimate(ea, "full");
-  r.omegaMax = std::sqrt(full > 0.0 ? std::max(full, floor) : 0.0);
+  // A block's vector of negative energy is one of the full system: no stable step at all. A
+  // bound left below the blocks' lower bound after `iterations` steps (not seen) is raised to it.
+  const bool positive = full > 0.0 && r.indefiniteParticle < 0;
+  r.omegaMax = std::sqrt(positive ? std::max(full, floor) : 0.0);
   r.omegaMaxRitz = std::sqrt(std::max(ea.ritz, 0.0));
   r.limitingParticle = ea.where;
   r.iterations = ea.steps;

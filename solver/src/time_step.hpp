@@ -31,7 +31,7 @@ struct StableStep {
   int iterations = 0;         ///< Lanczos steps of the full estimate
   int products = 0;           ///< products with K over the three estimates
   /// Where a block's Lanczos found a negative Ritz value (a stiffness that is not positive, so
-  /// no stable step exists; that block's ω is then 0): that block ("translational",
+  /// no stable step exists: that block's ω and ω_max are then 0): that block ("translational",
   /// "rotational" or "full"), the Ritz value [1/s²] and the particle holding the largest share
   /// of its Ritz vector's kinetic norm. Empty / −1 when every block is positive.
   std::string indefiniteBlock;

@@ -187,6 +187,7 @@ TEST(StableStep, FoldedPlateWithFibersAgainstEachOtherIsNotPositive) {
                                              folded.z[i] - folded.z[p]));
     EXPECT_LT(across, 2.0 * folded.nominalSpacing);
     EXPECT_EQ(st.critical, 0.0);
+    EXPECT_EQ(st.omegaMax, 0.0);
   }
   {
     Scene run = sc;
