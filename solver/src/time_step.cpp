@@ -216,8 +216,11 @@ StableStep estimateStableStep(ShellForces& forces, LumpedMass& mass, const Parti
     }
     return negative ? 0.0 : std::max(e.ritz + e.residual, 0.0);
   };
-  const Extremes et = lanczos(forces, mass, Block::kTranslation, iterations, tolerance);
-  const Extremes er = lanczos(forces, mass, Block::kRotation, iterations, tolerance);
+  // The blocks to a looser bound: they do not set the step (the rotational one sets the inertia
+  // scaling), and their products are most of the cost (docs/solver.md).
+  const double blockTolerance = kBlockToleranceFactor * tolerance;
+  const Extremes et = lanczos(forces, mass, Block::kTranslation, iterations, blockTolerance);
+  const Extremes er = lanczos(forces, mass, Block::kRotation, iterations, blockTolerance);
   r.omegaTranslational = std::sqrt(estimate(et, "translational"));
   r.omegaRotational = std::sqrt(estimate(er, "rotational"));
   const double omegaRef = std::max(r.omegaTranslational, referenceOmega);

@@ -13,6 +13,9 @@ namespace shiprk {
 /// Lanczos stops when the residual bound of its largest Ritz value θ is below this fraction of
 /// θ: the estimate of λ_max = ω_max² is then within 1% above the Rayleigh quotient θ ≤ λ_max.
 constexpr double kStableStepTolerance = 0.01;
+/// The translational and rotational estimates stop at this multiple of the tolerance: 2 % in
+/// ω², 1 % in ω. They do not set the step; the rotational one sets the inertia scaling.
+constexpr double kBlockToleranceFactor = 2.0;
 /// A smallest Ritz value below −kIndefiniteFraction × the largest marks a block as not positive
 /// (rounding leaves the null space, rigid modes and drilling rotations, near 1e-13 of it).
 constexpr double kIndefiniteFraction = 1e-6;
@@ -21,9 +24,12 @@ struct StableStep {
   /// Largest circular frequency of the full system [rad/s]: the square root of the Lanczos
   /// bound θ + ‖B y − θ y‖, an upper bound of it (docs/solver.md for the argument).
   double omegaMax = 0.0;
-  double critical = 0.0;            ///< 2 / ω_max [s]: central difference is unstable above it
-  double omegaTranslational = 0.0;  ///< largest frequency with rotations held [rad/s] (bound)
-  /// Largest frequency with translations held (unscaled J) [rad/s] (bound).
+  double critical = 0.0;  ///< 2 / ω_max [s]: central difference is unstable above it
+  /// Largest frequency with rotations held [rad/s]: an upper bound within kBlockToleranceFactor
+  /// × the tolerance (in ω²). A looser bound than ω_max's, so it may print above ω_max although
+  /// the block's frequency never exceeds the full system's.
+  double omegaTranslational = 0.0;
+  /// Largest frequency with translations held (unscaled J) [rad/s]: a bound as ω_t.
   double omegaRotational = 0.0;
   double elementBound = 0.0;  ///< min over stress points of Δ_s / c, c = sqrt(E/(ρ(1−ν²))) [s]
   double inertiaScale = 1.0;  ///< factor applied to the rotational inertia
@@ -49,8 +55,9 @@ struct StableStep {
 /// passes the frequency that step is stable for, so the inertia is scaled no more than that
 /// step needs (the scaling is not free: docs/solver.md). Each of the three estimates
 /// (translational, rotational, full) runs Lanczos until its residual bound is within
-/// `tolerance` of its Ritz value, at most `iterations` steps (each a product with K and a
-/// stored basis vector of 4 bytes per dof of the block).
+/// `tolerance` of its Ritz value (the two blocks within kBlockToleranceFactor × tolerance), at
+/// most `iterations` steps (each a product with K and a stored basis vector of 4 bytes per dof
+/// of the block).
 StableStep estimateStableStep(ShellForces& forces, LumpedMass& mass, const ParticleModel& model,
                               const StressPoints& points, bool scaleRotationalInertia,
                               int iterations = 40, double rotationalMargin = 1.0,

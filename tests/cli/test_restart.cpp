@@ -50,7 +50,7 @@ output:
 solver: {end_time: 3e-3, checkpoint_steps: 200}
 )";
 
-/// kScene run 10 times longer (26 130 steps, about 1 s on an idle core): the signal tests need the
+/// kScene run 10 times longer (26 129 steps, about 1 s on an idle core): the signal tests need the
 /// run still going when the signal arrives, some time after the first checkpoint appeared, also
 /// on a loaded machine (on kScene the loop after step 200 lasts about 0.1 s).
 std::string longScene() {

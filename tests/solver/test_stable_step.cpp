@@ -110,8 +110,9 @@ StableStep estimate(const Scene& sc, ShellModel& shell) {
 // rotational inertia scaled to the translational frequency (margin 1: the scaled fiber modes
 // and the translational ones crowd the top of the full spectrum) or to half of it (margin 2,
 // as the warship runs). Every estimate is above the dense value and, as its residual bound is
-// within kStableStepTolerance of a Rayleigh quotient, at most 1% above it (λ = ω²); the Ritz
-// value is below it. The operator is symmetric to rounding.
+// within kStableStepTolerance of a Rayleigh quotient, at most 1% above it (λ = ω²; the
+// translational and rotational blocks 2%); the Ritz value is below it. The operator is
+// symmetric to rounding.
 TEST(StableStep, LanczosBoundIsAboveTheDenseEigenvalueAndWithinOnePercent) {
   const Material mat = elasticSteel();
   struct Case {
@@ -146,10 +147,11 @@ TEST(StableStep, LanczosBoundIsAboveTheDenseEigenvalueAndWithinOnePercent) {
       EXPECT_GE(full, d.full * (1.0 - 1e-12)) << c.name;
       EXPECT_LE(full, d.full * (1.0 + tol)) << c.name;
       EXPECT_LE(st.omegaMaxRitz * st.omegaMaxRitz, d.full * (1.0 + 1e-12)) << c.name;
+      const double blockTol = kBlockToleranceFactor * tol;
       EXPECT_GE(t * t, d.translational * (1.0 - 1e-12)) << c.name;
-      EXPECT_LE(t * t, d.translational * (1.0 + tol)) << c.name;
+      EXPECT_LE(t * t, d.translational * (1.0 + blockTol)) << c.name;
       EXPECT_GE(r * r, d.rotational * (1.0 - 1e-12)) << c.name;
-      EXPECT_LE(r * r, d.rotational * (1.0 + tol)) << c.name;
+      EXPECT_LE(r * r, d.rotational * (1.0 + blockTol)) << c.name;
       EXPECT_NEAR(st.critical, 2.0 / st.omegaMax, 0.0);
       EXPECT_LT(st.products, 3 * 40);
     }
