@@ -320,7 +320,6 @@ ShellForces::ShellForces(const ParticleModel& model, const StressPoints& points,
       // with hgQuadratic_ also ξ², η²: then every quadratic field is free on any stencil, not
       // only on symmetric ones (a smooth bending field of a curved shell seen in the point's
       // tangent coordinates is quadratic to leading order).
-      const int nb = hgQuadratic_ ? 7 : 5;
       // The share of the checkerboard (its weighted residual c·W(c − fit)) the quadratic fit
       // must leave, relative to the bilinear fit's, to be used at a point.
       constexpr double kMinQuadraticShare = 0.5;
@@ -335,15 +334,14 @@ ShellForces::ShellForces(const ParticleModel& model, const StressPoints& points,
       };
       // Weighted least squares by a rank-revealing factorisation of √W P: on a sphere ζ is
       // itself nearly quadratic in ξ, η, and the normal equations would be near-singular.
-      Eigen::MatrixXd P(e - b, nb);
+      Eigen::MatrixXd P(e - b, 7);
       Eigen::VectorXd cw(e - b);
       for (int j = b; j < e; ++j) {
         const double sw = std::sqrt(model.area[table.particle[j]]);
         const auto p = basis(stencil[j - b]);
-        for (int c = 0; c < nb; ++c) P(j - b, c) = sw * p[c];
+        for (int c = 0; c < 7; ++c) P(j - b, c) = sw * p[c];
         cw[j - b] = sw * checkerboard(stencil[j - b]);
       }
-      if (!curved) P.col(4).setZero();
       auto fitResidual = [&](int columns) {
         Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd> cod;
         cod.setThreshold(1e-10);
@@ -393,16 +391,11 @@ ShellForces::ShellForces(const ParticleModel& model, const StressPoints& points,
       // area; flat stencils keep it.
       double membraneQ = hourglassQm_;
       if (curved && hgCurvatureScale_ > 0.0) {
-        Eigen::Matrix<double, Eigen::Dynamic, 6> F(e - b, 6);
-        Eigen::VectorXd z(e - b);
-        for (int j = b; j < e; ++j) {
-          const auto& o = stencil[j - b];
-          const double sw = std::sqrt(model.area[table.particle[j]]);
-          const double x = o[0] / d1, y = o[1] / d2;
-          F.row(j - b) << sw, sw * x, sw * y, sw * x * x, sw * x * y, sw * y * y;
-          z[j - b] = sw * o[2];
-        }
-        const Eigen::Matrix<double, 6, 1> c = F.completeOrthogonalDecomposition().solve(z);
+        // ζ against [1, ξ, η, ξ², ξη, η²]: the columns of the hourglass fit above.
+        Eigen::MatrixXd F(e - b, 6);
+        F << P.col(0), P.col(1), P.col(2), P.col(5), P.col(3), P.col(6);
+        const Eigen::VectorXd z = dz * P.col(4);
+        const Eigen::VectorXd c = F.completeOrthogonalDecomposition().solve(z);
         Eigen::Matrix2d kappa;
         kappa << 2.0 * c[3] / (d1 * d1), c[4] / (d1 * d2), c[4] / (d1 * d2), 2.0 * c[5] / (d2 * d2);
         const Eigen::Vector2d ev =

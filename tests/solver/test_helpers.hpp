@@ -159,4 +159,19 @@ inline ParticleModel makeCylinderPatch(int nt, int ny, double R, double theta0, 
   return m;
 }
 
+/// Bends a plate of makePlateModel (centred on (0.5, 0.5)) into the elliptic paraboloid
+/// z = x²/(2·2 m) + y²/(2·3 m), fibers along the surface normal: curved, unsymmetric stencils.
+inline void bendIntoParaboloid(ParticleModel& model) {
+  for (std::size_t i = 0; i < model.numParticles(); ++i) {
+    const double x = model.x[i] - 0.5, y = model.y[i] - 0.5;
+    model.z[i] = x * x / (2 * 2.0) + y * y / (2 * 3.0);
+    const double nx = -x / 2.0, ny = -y / 3.0, len = std::sqrt(nx * nx + ny * ny + 1.0);
+    for (int k = model.memberOffset[i]; k < model.memberOffset[i + 1]; ++k) {
+      model.fiber[3 * k] = nx / len;
+      model.fiber[3 * k + 1] = ny / len;
+      model.fiber[3 * k + 2] = 1.0 / len;
+    }
+  }
+}
+
 }  // namespace shiprk

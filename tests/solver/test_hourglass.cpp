@@ -364,16 +364,7 @@ TEST(Hourglass, NoWorkOnRigidMotionsAndLinearFields) {
 TEST(Hourglass, VectorIsOrthogonalToLinearFieldsOnACurvedStencil) {
   ParticleModel model = makePlateModel(kN, kN, kA, kA, kH, steel(), 0.3, 5);
   const std::size_t n = model.numParticles();
-  for (std::size_t i = 0; i < n; ++i) {
-    const double x = model.x[i] - 0.5, y = model.y[i] - 0.5;
-    model.z[i] = x * x / (2 * 2.0) + y * y / (2 * 3.0);
-    const double nx = -x / 2.0, ny = -y / 3.0, len = std::sqrt(nx * nx + ny * ny + 1.0);
-    for (int k = model.memberOffset[i]; k < model.memberOffset[i + 1]; ++k) {
-      model.fiber[3 * k] = nx / len;
-      model.fiber[3 * k + 1] = ny / len;
-      model.fiber[3 * k + 2] = 1.0 / len;
-    }
-  }
+  bendIntoParaboloid(model);
   const StressPoints points = makeStressPoints(model);
   const ShapeFunctionTable table = stressPointShapeFunctions(model, points, 2.0);
   ShellForces forces(model, points, table, 3, kQ, HourglassVector::kReproducing);

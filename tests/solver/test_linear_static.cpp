@@ -17,20 +17,10 @@
 namespace shiprk {
 namespace {
 
-// A jittered 9 × 9 plate bent into an elliptic paraboloid (radii 2 m and 3 m), fibers along
-// the surface normal: curved, unsymmetric stencils.
+// A jittered 9 × 9 plate bent into an elliptic paraboloid: curved, unsymmetric stencils.
 ParticleModel curvedPlate() {
   ParticleModel model = makePlateModel(9, 9, 1.0, 1.0, 0.01, elasticSteel(), 0.3, 7);
-  for (std::size_t i = 0; i < model.numParticles(); ++i) {
-    const double x = model.x[i] - 0.5, y = model.y[i] - 0.5;
-    model.z[i] = x * x / (2 * 2.0) + y * y / (2 * 3.0);
-    const double nx = -x / 2.0, ny = -y / 3.0, len = std::sqrt(nx * nx + ny * ny + 1.0);
-    for (int k = model.memberOffset[i]; k < model.memberOffset[i + 1]; ++k) {
-      model.fiber[3 * k] = nx / len;
-      model.fiber[3 * k + 1] = ny / len;
-      model.fiber[3 * k + 2] = 1.0 / len;
-    }
-  }
+  bendIntoParaboloid(model);
   return model;
 }
 
