@@ -182,7 +182,7 @@ RunCounts runCounts(const Scene& scene) {
   RunCounts r;
   if (ctl.analysis == "linear_static") {
     r.frames = r.samples = 2;  // the reference and the solution
-  } else if (ctl.analysis == "quasi_static") {
+  } else if (ctl.analysis == "quasi_static" || ctl.analysis == "static") {
     r.frames = r.samples = static_cast<std::size_t>(std::max(ctl.loadSteps, 0)) + 1;
   } else {
     const auto count = [&](double interval, double parts) -> std::size_t {

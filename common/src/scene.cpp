@@ -1574,16 +1574,18 @@ void Parser::parseSolver(const Entry& section) {
        "thickness_points", "support_factor", "rotational_inertia_scaling",
        "rotational_inertia_margin", "load_steps", "residual_tolerance", "checkpoint_interval",
        "checkpoint_steps", "hourglass_coefficient", "hourglass_stiffness", "integration_correction",
-       "membrane_hourglass_coefficient", "hourglass_basis", "membrane_hourglass_curvature"},
+       "membrane_hourglass_coefficient", "hourglass_basis", "membrane_hourglass_curvature",
+       "max_iterations", "tangent_update"},
       "the solver controls");
   SolverControls& s = scene_.solver;
   if (const Entry* e = m.find("analysis")) {
     s.analysis = text(*e, m);
-    const std::vector<std::string> kinds = {"dynamic", "quasi_static", "linear_static"};
+    const std::vector<std::string> kinds = {"dynamic", "quasi_static", "static",
+                                              "linear_static"};
     if (std::find(kinds.begin(), kinds.end(), s.analysis) == kinds.end())
       fail(e->line, "solver.analysis",
            "unknown analysis '" + s.analysis + "', " + didYouMean(s.analysis, kinds) +
-               "expected dynamic, quasi_static or linear_static");
+               "expected dynamic, quasi_static, static or linear_static");
   }
   const Entry* et = m.find("end_time");
   if (!et) fail(m.line, "solver.end_time", "missing required key, expected the end time in s");
@@ -1678,6 +1680,21 @@ void Parser::parseSolver(const Entry& section) {
       fail(e->line, "solver.load_steps", "expected at least 1, got " + std::to_string(s.loadSteps));
   }
   if (const Entry* e = m.find("residual_tolerance")) s.residualTolerance = positive(*e, m);
+  if (const Entry* e = m.find("tangent_update")) {
+    s.tangentUpdate = text(*e, m);
+    const std::vector<std::string> kinds = {"when_slow", "every_iteration"};
+    if (std::find(kinds.begin(), kinds.end(), s.tangentUpdate) == kinds.end())
+      fail(e->line, "solver.tangent_update",
+           "unknown tangent update '" + s.tangentUpdate + "', " +
+               didYouMean(s.tangentUpdate, kinds) + "expected when_slow or every_iteration");
+  }
+  if (const Entry* e = m.find("max_iterations")) {
+    s.maxNewtonIterations = integer(*e, m);
+    if (s.maxNewtonIterations < 1)
+      fail(e->line, "solver.max_iterations",
+           "expected at least 1 Newton iteration per increment, got " +
+               std::to_string(s.maxNewtonIterations));
+  }
   if (const Entry* e = m.find("checkpoint_interval"))
     s.checkpointInterval = nonNegative(*e, m, "s");
   if (const Entry* e = m.find("checkpoint_steps")) {

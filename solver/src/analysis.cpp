@@ -621,6 +621,10 @@ void checkRestart(const Scene& scene, const std::string& checkpointPath) {
     throw Error(
         "restart: a linear static run writes no checkpoints (it is one solve); run again "
         "without --restart");
+  if (scene.solver.analysis == "static")
+    throw Error(
+        "restart: static (Newton) runs write no checkpoints, so there is nothing to continue; "
+        "run again without --restart");
   if (scene.solver.analysis == "quasi_static")
     throw Error(
         "restart: quasi-static (dynamic relaxation) runs write no checkpoints, so there is "
@@ -646,11 +650,12 @@ RunInfo runAnalysis(const Scene& scene, const ParticleModel& model, const RunOpt
   const SolverControls& ctl = scene.solver;
   // A linear static run is quasi-static as far as the set-up goes (no end time, no checkpoints).
   const bool linearStatic = ctl.analysis == "linear_static";
-  const bool quasi = ctl.analysis == "quasi_static" || linearStatic;
+  const bool staticNewton = ctl.analysis == "static";
+  const bool quasi = ctl.analysis == "quasi_static" || linearStatic || staticNewton;
   if (!quasi && ctl.analysis != "dynamic")
-    throw Error(
-        scene.path, 0, "solver.analysis",
-        "unknown analysis '" + ctl.analysis + "', expected dynamic, quasi_static or linear_static");
+    throw Error(scene.path, 0, "solver.analysis",
+                "unknown analysis '" + ctl.analysis +
+                    "', expected dynamic, quasi_static, static or linear_static");
   if (!quasi && !(ctl.endTime > 0.0))
     throw Error(scene.path, 0, "solver.end_time",
                 "a dynamic analysis needs end_time > 0 s, got " + num(ctl.endTime));
@@ -831,6 +836,11 @@ RunInfo runAnalysis(const Scene& scene, const ParticleModel& model, const RunOpt
   };
   if (linearStatic) {
     runLinearStatic(shell, state, dt, output, info);
+    info.wallSeconds = elapsed();
+    return info;
+  }
+  if (staticNewton) {
+    runStaticNewton(shell, state, dt, output, info);
     info.wallSeconds = elapsed();
     return info;
   }

@@ -134,6 +134,11 @@ void runDynamicRelaxation(ShellModel& shell, ShellState& state, double dt, RunOu
 void runLinearStatic(ShellModel& shell, ShellState& state, double dt, RunOutput& output,
                      RunInfo& info);
 
+/// Newton–Raphson on the tangent of the incremental update for analysis "static"
+/// (static_newton.cpp).
+void runStaticNewton(ShellModel& shell, ShellState& state, double dt, RunOutput& output,
+                     RunInfo& info);
+
 /// "1.2e-05" style.
 std::string num(double v);
 

@@ -26,7 +26,7 @@ void runDynamicRelaxation(ShellModel& shell, ShellState& state, double dt, RunOu
   const std::size_t n = model.numParticles();
   const int loadSteps = std::max(1, ctl.loadSteps);
   const double tRef = std::max(0.0, ctl.endTime);
-  const double tol = ctl.residualTolerance > 0.0 ? ctl.residualTolerance : 1e-3;
+  const double tol = ctl.residualTolerance.value_or(1e-3);
   const double lref = model.nominalSpacing > 0.0 ? model.nominalSpacing : 1.0;
   // Generous: kinetic damping needs of the order of (ω_max/ω_1) steps per reset.
   const long maxIterations = 2000000;

@@ -82,15 +82,12 @@ ParticleColouring colourCoupledParticles(const ShapeFunctionTable& stressTable,
   return c;
 }
 
-Eigen::SparseMatrix<double> assembleLinearStiffness(ShellForces& forces,
-                                                    const ShapeFunctionTable& stressTable,
-                                                    std::size_t numParticles, int* numColours) {
+Eigen::SparseMatrix<double> assembleByProbing(const ParticleColouring& c, std::size_t numParticles,
+                                              const ProbeOperator& apply, bool keepZeros) {
   const std::size_t n = numParticles;
-  const ParticleColouring c = colourCoupledParticles(stressTable, n);
-  if (numColours) *numColours = c.numColours;
   std::vector<std::vector<int>> members(c.numColours);
   for (std::size_t i = 0; i < n; ++i) members[c.colour[i]].push_back(static_cast<int>(i));
-  std::vector<double> du(3 * n, 0.0), dth(3 * n, 0.0), f, m;
+  std::vector<double> du(3 * n, 0.0), dth(3 * n, 0.0), f(3 * n), m(3 * n);
   std::vector<Eigen::Triplet<double>> trip;
   trip.reserve(36 * c.coupled.size());
   for (int col = 0; col < c.numColours; ++col)
@@ -98,14 +95,14 @@ Eigen::SparseMatrix<double> assembleLinearStiffness(ShellForces& forces,
       std::fill(du.begin(), du.end(), 0.0);
       std::fill(dth.begin(), dth.end(), 0.0);
       for (const int i : members[col]) (k < 3 ? du : dth)[3 * i + k % 3] = 1.0;
-      forces.applyStiffness(du, dth, f, m);
+      apply(du, dth, f, m);
       for (std::size_t J = 0; J < n; ++J)
         for (int a = c.offset[J]; a < c.offset[J + 1]; ++a) {
           const int I = c.coupled[a];
           if (c.colour[I] != col) continue;
           for (int r = 0; r < 6; ++r) {
             const double v = r < 3 ? f[3 * J + r] : m[3 * J + r - 3];
-            if (v != 0.0) trip.emplace_back(6 * static_cast<int>(J) + r, 6 * I + k, v);
+            if (keepZeros || v != 0.0) trip.emplace_back(6 * static_cast<int>(J) + r, 6 * I + k, v);
           }
           break;  // the colouring leaves J at most one coupled particle of this colour
         }
@@ -113,6 +110,47 @@ Eigen::SparseMatrix<double> assembleLinearStiffness(ShellForces& forces,
   Eigen::SparseMatrix<double> K(6 * n, 6 * n);
   K.setFromTriplets(trip.begin(), trip.end());
   return K;
+}
+
+Eigen::SparseMatrix<double> assembleLinearStiffness(ShellForces& forces,
+                                                    const ShapeFunctionTable& stressTable,
+                                                    std::size_t numParticles, int* numColours) {
+  const ParticleColouring c = colourCoupledParticles(stressTable, numParticles);
+  if (numColours) *numColours = c.numColours;
+  return assembleByProbing(
+      c, numParticles,
+      [&forces](const std::vector<double>& du, const std::vector<double>& dth,
+                std::vector<double>& f, std::vector<double>& m) {
+        forces.applyStiffness(du, dth, f, m);
+      },
+      false);
+}
+
+void appendConstraintRows(const EssentialConstraints& bc, const ShapeFunctionTable& particleTable,
+                          std::size_t firstRow, std::vector<Eigen::Triplet<double>>& trip) {
+  const ShapeFunctionTable& pt = particleTable;
+  for (std::size_t r = 0; r < bc.size(); ++r) {
+    const EssentialConstraint& c = bc.rows()[r];
+    const int off = c.rotation ? 3 : 0;
+    for (int k = pt.offset[c.particle]; k < pt.offset[c.particle + 1]; ++k)
+      for (int d = 0; d < 3; ++d) {
+        const double g = pt.N[k] * c.direction[d];
+        if (g == 0.0) continue;
+        const int col = 6 * pt.particle[k] + off + d, row = static_cast<int>(firstRow + r);
+        trip.emplace_back(row, col, g);
+        trip.emplace_back(col, row, g);
+      }
+  }
+}
+
+void appendDrillingStiffness(const ParticleModel& model, const std::vector<double>& fiber,
+                             double stiffness, std::vector<Eigen::Triplet<double>>& trip) {
+  for (std::size_t i = 0; i < model.numParticles(); ++i) {
+    const double* y = &fiber[3 * model.memberOffset[i]];
+    for (int a = 0; a < 3; ++a)
+      for (int b = 0; b < 3; ++b)
+        trip.emplace_back(6 * i + 3 + a, 6 * i + 3 + b, stiffness * y[a] * y[b]);
+  }
 }
 
 void runLinearStatic(ShellModel& shell, ShellState& state, double dt, RunOutput& output,
@@ -168,26 +206,8 @@ void runLinearStatic(ShellModel& shell, ShellState& state, double dt, RunOutput&
   for (int k = 0; k < K.outerSize(); ++k)
     for (Eigen::SparseMatrix<double>::InnerIterator it(K, k); it; ++it)
       trip.emplace_back(static_cast<int>(it.row()), static_cast<int>(it.col()), it.value());
-  for (std::size_t i = 0; i < n; ++i) {
-    const int k0 = model.memberOffset[i];
-    const double* y = &model.fiber[3 * k0];
-    for (int a = 0; a < 3; ++a)
-      for (int b = 0; b < 3; ++b)
-        trip.emplace_back(6 * i + 3 + a, 6 * i + 3 + b, drill * y[a] * y[b]);
-  }
-  const ShapeFunctionTable& pt = shell.particleTable;
-  for (std::size_t r = 0; r < rows; ++r) {
-    const EssentialConstraint& c = bc.rows()[r];
-    const int off = c.rotation ? 3 : 0;
-    for (int k = pt.offset[c.particle]; k < pt.offset[c.particle + 1]; ++k)
-      for (int d = 0; d < 3; ++d) {
-        const double g = pt.N[k] * c.direction[d];
-        if (g == 0.0) continue;
-        const int col = 6 * pt.particle[k] + off + d, row = static_cast<int>(nd + r);
-        trip.emplace_back(row, col, g);
-        trip.emplace_back(col, row, g);
-      }
-  }
+  appendDrillingStiffness(model, model.fiber, drill, trip);
+  appendConstraintRows(bc, shell.particleTable, nd, trip);
   Eigen::SparseMatrix<double> A(nd + rows, nd + rows);
   A.setFromTriplets(trip.begin(), trip.end());
   A.makeCompressed();

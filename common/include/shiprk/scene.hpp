@@ -153,7 +153,7 @@ struct OutputSpec {
 };
 
 struct SolverControls {
-  std::string analysis = "dynamic";  ///< "dynamic", "quasi_static" or "linear_static"
+  std::string analysis = "dynamic";  ///< "dynamic", "quasi_static", "static" or "linear_static"
   double endTime = 0.0;              ///< [s]
   double safetyFactor = 0.9;         ///< on the stable time step
   std::optional<double> timeStep;    ///< user-forced Δt [s]
@@ -183,7 +183,12 @@ struct SolverControls {
   bool integrationCorrection = true;
   // quasi-static (dynamic relaxation)
   int loadSteps = 20;
-  double residualTolerance = 1e-3;    ///< relative residual force norm per load step
+  /// Relative residual force norm per load step; none given: 1e-3 (quasi_static), 1e-6 (static).
+  std::optional<double> residualTolerance;
+  int maxNewtonIterations = 25;  ///< static: Newton iterations per increment before it is cut
+  /// static: "when_slow" (default) keeps the factorised tangent while the residual falls at
+  /// least fourfold per iteration; "every_iteration" assembles one at every iteration.
+  std::string tangentUpdate = "when_slow";
   double checkpointInterval = 600.0;  ///< [s] of wall time between checkpoints; 0 = none
   int checkpointSteps = 0;            ///< steps between checkpoints; 0 = none
 };

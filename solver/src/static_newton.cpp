@@ -1,0 +1,528 @@
+// Implicit static analysis (analysis "static", docs/solver.md "Implicit static analysis").
+//
+// Equilibrium of a load increment from the last converged state B at the load factor λ:
+//   r(Δ) − Gᵀμ = 0,   G Δ = 0,   r(Δ) = λ f_ext(x) − f_int(x),
+// where the internal force of the trial increment Δ = (Δu, θ) is ONE update of the dynamic run's
+// own force routine over the whole increment: x = x_B + Δu, the fibers turned by the rotation
+// vector θ, the strain increment in the mid configuration, the material's return map from its
+// converged state (the backward-Euler incremental problem of implicit FE codes), with the same
+// stress points, stabilisation and integration correction as the explicit run. The update's
+// fiber rate is the Cayley vector of θ, so a rigid rotation of any size below π strains nothing.
+// G are the scene's constraint rows (the dynamic run's), imposed by Lagrange multipliers μ.
+//
+// The tangent K = −∂r/∂Δ is assembled by probing that same update: forward differences, one
+// evaluation per colour of the distance-2 colouring and unknown direction. It is the consistent
+// tangent of the discrete residual — the return map's algorithmic tangent, the geometric
+// stiffness of the current stresses, the follower loads' stiffness — to the accuracy of the
+// difference, and needs no second hand-written linearisation to keep in step with the force
+// routine. Newton steps solve the saddle-point system with sparse LU; a backtracking line search
+// on the residual norm guards them, and an increment that does not converge is cut.
+#include "static_newton.hpp"
+
+#include <Eigen/SparseLU>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+
+#include "integrator.hpp"
+#include "shiprk/error.hpp"
+
+namespace shiprk {
+
+void cayleyVector(const double theta[3], double c[3]) {
+  const double t =
+      std::sqrt(theta[0] * theta[0] + theta[1] * theta[1] + theta[2] * theta[2]);
+  // 2 tan(t/2)/t = 1 + t²/12 + t⁴/120 + …: the series below 1e-4 rad, exact to round-off there.
+  const double s = t > 1e-4 ? 2.0 * std::tan(0.5 * t) / t : 1.0 + t * t / 12.0;
+  for (int d = 0; d < 3; ++d) c[d] = s * theta[d];
+}
+
+IncrementResidual::IncrementResidual(ShellModel& shell, double loadTime)
+    : shell_(shell),
+      loadTime_(loadTime),
+      lengthScale_(shell.model.nominalSpacing > 0.0 ? shell.model.nominalSpacing : 1.0),
+      colouring_(colourCoupledParticles(shell.stressTable, shell.model.numParticles())) {
+  const std::size_t n = shell.model.numParticles();
+  f_.assign(3 * n, 0.0);
+  m_.assign(3 * n, 0.0);
+  fe_.assign(3 * n, 0.0);
+  me_.assign(3 * n, 0.0);
+  rProbe_.resize(6 * n);
+  deltaProbe_.resize(6 * n);
+}
+
+double IncrementResidual::norm(const Eigen::VectorXd& r) const {
+  double s = 0.0;
+  const Eigen::Index n = r.size() / 6;
+  for (Eigen::Index i = 0; i < n; ++i)
+    for (int d = 0; d < 3; ++d) {
+      const double f = r[6 * i + d], m = r[6 * i + 3 + d] / lengthScale_;
+      s += f * f + m * m;
+    }
+  return std::sqrt(s);
+}
+
+bool IncrementResidual::evaluate(const ShellState& base, const Eigen::VectorXd& delta,
+                                 double lambda, ShellState& trial, Eigen::VectorXd& r,
+                                 Eigen::VectorXd* fUnit, ShellEnergyIncrement* energy) {
+  const std::size_t n = shell_.model.numParticles();
+  const std::vector<int>& memberParticle = shell_.forces->membershipParticle();
+  for (std::size_t i = 0; i < n; ++i) {
+    const double* th = &delta[6 * i + 3];
+    if (!(th[0] * th[0] + th[1] * th[1] + th[2] * th[2] <= kMaxRotation * kMaxRotation))
+      return false;
+    double c[3];
+    cayleyVector(th, c);
+    for (int d = 0; d < 3; ++d) {
+      trial.x[3 * i + d] = base.x[3 * i + d] + delta[6 * i + d];
+      trial.v[3 * i + d] = 0.0;
+      trial.omega[3 * i + d] = c[d];
+    }
+  }
+  for (std::size_t k = 0; k < memberParticle.size(); ++k) {
+    const double* th = &delta[6 * memberParticle[k] + 3];
+    double y[3] = {base.fiber[3 * k], base.fiber[3 * k + 1], base.fiber[3 * k + 2]};
+    rotateFiber(th, y);
+    for (int d = 0; d < 3; ++d) {
+      trial.fiberPrev[3 * k + d] = base.fiber[3 * k + d];
+      trial.fiber[3 * k + d] = y[d];
+    }
+  }
+  trial.material.data() = base.material.data();
+  trial.hourglass = base.hourglass;
+  trial.time = base.time;
+  // The loads see the trial configuration at rest (a static analysis has no velocities).
+  shell_.loads->evaluate(loadTime_, trial, fe_, me_);
+  for (std::size_t i = 0; i < 3 * n; ++i) trial.v[i] = delta[6 * (i / 3) + i % 3];
+  ShellEnergyIncrement de;
+  try {
+    de = shell_.forces->update(trial, 1.0, f_, m_);
+  } catch (const RunError&) {
+    return false;  // a material update that fails on a trial is a step too large
+  }
+  std::fill(trial.v.begin(), trial.v.end(), 0.0);
+  std::fill(trial.omega.begin(), trial.omega.end(), 0.0);
+  if (energy) *energy = de;
+  for (std::size_t i = 0; i < n; ++i)
+    for (int d = 0; d < 3; ++d) {
+      r[6 * i + d] = lambda * fe_[3 * i + d] - f_[3 * i + d];
+      r[6 * i + 3 + d] = lambda * me_[3 * i + d] - m_[3 * i + d];
+      if (fUnit) {
+        (*fUnit)[6 * i + d] = fe_[3 * i + d];
+        (*fUnit)[6 * i + 3 + d] = me_[3 * i + d];
+      }
+    }
+  return r.allFinite();
+}
+
+bool IncrementResidual::tangent(const ShellState& base, const Eigen::VectorXd& delta,
+                                double lambda, const Eigen::VectorXd& r0,
+                                Eigen::SparseMatrix<double>& K) {
+  if (probe_.x.empty()) probe_ = base;
+  // Forward-difference steps: 1e-8 of the spacing and 1e-8 rad. Round-off then costs about
+  // 1e-8 of the force scale per unit step; the truncation error is the step over the length
+  // of the nonlinearity (below 1e-3 of the bending stiffness of the thinnest shells tested).
+  const double hu = 1e-8 * lengthScale_, ht = 1e-8;
+  bool ok = true;
+  K = assembleByProbing(
+      colouring_, shell_.model.numParticles(),
+      [&](const std::vector<double>& du, const std::vector<double>& dth, std::vector<double>& f,
+          std::vector<double>& m) {
+        const bool rotation = std::any_of(dth.begin(), dth.end(), [](double v) { return v != 0.0; });
+        const double h = rotation ? ht : hu;
+        const std::size_t n = du.size() / 3;
+        for (std::size_t i = 0; i < n; ++i)
+          for (int d = 0; d < 3; ++d) {
+            deltaProbe_[6 * i + d] = delta[6 * i + d] + h * du[3 * i + d];
+            deltaProbe_[6 * i + 3 + d] = delta[6 * i + 3 + d] + h * dth[3 * i + d];
+          }
+        if (!evaluate(base, deltaProbe_, lambda, probe_, rProbe_)) {
+          ok = false;
+          std::fill(f.begin(), f.end(), 0.0);
+          std::fill(m.begin(), m.end(), 0.0);
+          return;
+        }
+        for (std::size_t i = 0; i < n; ++i)
+          for (int d = 0; d < 3; ++d) {
+            f[3 * i + d] = (r0[6 * i + d] - rProbe_[6 * i + d]) / h;
+            m[3 * i + d] = (r0[6 * i + 3 + d] - rProbe_[6 * i + 3 + d]) / h;
+          }
+      },
+      true);
+  return ok;
+}
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double secondsSince(Clock::time_point t) {
+  return std::chrono::duration<double>(Clock::now() - t).count();
+}
+
+/// The saddle-point matrix [K + drilling, Gᵀ; G, 0] of a Newton step.
+class NewtonSystem {
+ public:
+  NewtonSystem(const ShellModel& shell) : shell_(shell) {
+    const std::size_t n = shell.model.numParticles();
+    nd_ = 6 * n;
+    rows_ = shell.constraints->size();
+    appendConstraintRows(*shell.constraints, shell.particleTable, nd_, constraintTrip_);
+    Eigen::SparseMatrix<double> G(rows_ + nd_, nd_);
+    std::vector<Eigen::Triplet<double>> g;
+    for (const auto& t : constraintTrip_)
+      if (t.row() >= static_cast<Eigen::Index>(nd_)) g.emplace_back(t.row() - nd_, t.col(), t.value());
+    G_.resize(rows_, nd_);
+    G_.setFromTriplets(g.begin(), g.end());
+  }
+
+  /// Factorises the system of tangent K with the fibers of `state`; false if singular.
+  bool factorise(const Eigen::SparseMatrix<double>& K, const ShellState& state) {
+    double rotDiag = 0.0;
+    for (std::size_t i = 0; i < nd_ / 6; ++i)
+      for (int d = 3; d < 6; ++d)
+        rotDiag = std::max(rotDiag, std::abs(K.coeff(6 * i + d, 6 * i + d)));
+    trip_.clear();
+    trip_.reserve(K.nonZeros() + 9 * nd_ / 6 + constraintTrip_.size());
+    for (int k = 0; k < K.outerSize(); ++k)
+      for (Eigen::SparseMatrix<double>::InnerIterator it(K, k); it; ++it)
+        trip_.emplace_back(static_cast<int>(it.row()), static_cast<int>(it.col()), it.value());
+    appendDrillingStiffness(shell_.model, state.fiber, 1e-6 * (rotDiag > 0.0 ? rotDiag : 1.0),
+                            trip_);
+    // A translation the constraints leave free (the in-plane rigid motions of a plate held only
+    // against deflection) has no stiffness either: 1e-10 of the largest translational diagonal
+    // on every translation keeps the step regular. Like the drilling term it is in the matrix
+    // only, not in the residual: it changes the iterations' path by a relative 1e-10 / (the
+    // softest mode's share of the stiffness), not the equilibrium they converge to.
+    double transDiag = 0.0;
+    for (std::size_t i = 0; i < nd_ / 6; ++i)
+      for (int d = 0; d < 3; ++d)
+        transDiag = std::max(transDiag, std::abs(K.coeff(6 * i + d, 6 * i + d)));
+    for (std::size_t i = 0; i < nd_; i += 6)
+      for (int d = 0; d < 3; ++d)
+        trip_.emplace_back(static_cast<int>(i) + d, static_cast<int>(i) + d,
+                           1e-10 * (transDiag > 0.0 ? transDiag : 1.0));
+    trip_.insert(trip_.end(), constraintTrip_.begin(), constraintTrip_.end());
+    A_.resize(nd_ + rows_, nd_ + rows_);
+    A_.setFromTriplets(trip_.begin(), trip_.end());
+    A_.makeCompressed();
+    if (!analysed_) {
+      lu_.analyzePattern(A_);
+      analysed_ = true;
+    }
+    lu_.factorize(A_);
+    return lu_.info() == Eigen::Success;
+  }
+
+  /// [δ; δμ] for the right-hand side [r; c], with one step of iterative refinement.
+  Eigen::VectorXd solve(const Eigen::VectorXd& rhs) {
+    Eigen::VectorXd x = lu_.solve(rhs);
+    x += lu_.solve(rhs - A_ * x);
+    return x;
+  }
+
+  /// Gᵀμ (nd entries).
+  Eigen::VectorXd reaction(const Eigen::VectorXd& mu) const { return G_.transpose() * mu; }
+  Eigen::VectorXd constraintValues(const Eigen::VectorXd& delta) const { return G_ * delta; }
+  std::size_t rows() const { return rows_; }
+  std::size_t unknowns() const { return nd_; }
+
+ private:
+  const ShellModel& shell_;
+  std::size_t nd_ = 0, rows_ = 0;
+  std::vector<Eigen::Triplet<double>> constraintTrip_, trip_;
+  Eigen::SparseMatrix<double> G_, A_;
+  Eigen::SparseLU<Eigen::SparseMatrix<double>> lu_;
+  bool analysed_ = false;
+};
+
+/// The outcome of the Newton iterations of one increment.
+struct IncrementResult {
+  bool converged = false;
+  int iterations = 0;
+  double residual = 0.0;       ///< relative, at the end
+  double energyNorm = 0.0;     ///< |δ·r| of the last iteration over that of the first
+  std::string why;             ///< why it did not converge
+  bool keptTangent = false;    ///< some iteration used a tangent of an earlier point
+};
+
+}  // namespace
+
+void runStaticNewton(ShellModel& shell, ShellState& state, double dt, RunOutput& output,
+                     RunInfo& info) {
+  const auto wall0 = Clock::now();
+  const SolverControls& ctl = shell.scene.solver;
+  const ParticleModel& model = shell.model;
+  const std::size_t n = model.numParticles(), nd = 6 * n;
+  const double tRef = std::max(0.0, ctl.endTime);
+  const int loadSteps = std::max(1, ctl.loadSteps);
+  const double tol = ctl.residualTolerance.value_or(1e-6);
+  const int maxIterations = ctl.maxNewtonIterations;
+  const bool alwaysFresh = ctl.tangentUpdate == "every_iteration";
+  for (std::size_t i = 0; i < n; ++i)
+    if (!shell.prescribedSpec.empty() && shell.prescribedSpec[i] >= 0)
+      throw Error(shell.scene.path, 0, "boundary",
+                  "a static analysis takes no prescribed velocities (particle " +
+                      std::to_string(i) +
+                      "); hold the particles with fix/clamped/symmetry and load them with loads, "
+                      "or use analysis: quasi_static");
+  if (shell.loads->dampingRate() > 0.0)
+    throw Error(shell.scene.path, 0, "loads",
+                "a static analysis takes no velocity-dependent load (the fluid radiation term of "
+                "underwater_shock): use analysis: dynamic");
+  constexpr std::size_t kMaxParticles = 50000;  // as linear_static: the sparse LU's fill-in
+  if (n > kMaxParticles)
+    throw Error(shell.scene.path, 0, "solver.analysis",
+                "static solves with a direct sparse LU, at most " + std::to_string(kMaxParticles) +
+                    " particles; the model has " + std::to_string(n) +
+                    ": raise resolution.spacing or use analysis: quasi_static");
+
+  std::vector<double> zero(3 * n, 0.0);
+  Energies e;
+  output.sample(0.0, state, zero, e, dt);
+  output.frame(state, zero);
+
+  IncrementResidual residual(shell, tRef);
+  NewtonSystem system(shell);
+  const std::size_t rows = system.rows();
+  ShellState trial = state, best = state;
+  Eigen::VectorXd delta = Eigen::VectorXd::Zero(nd), deltaPrev = Eigen::VectorXd::Zero(nd);
+  Eigen::VectorXd mu = Eigen::VectorXd::Zero(rows), muConverged = Eigen::VectorXd::Zero(rows);
+  Eigen::VectorXd r(nd), rTry(nd), fUnit(nd), fUnitConverged(nd), rhs(nd + rows);
+  Eigen::SparseMatrix<double> K;
+  {
+    Eigen::VectorXd tmp(nd);
+    residual.evaluate(state, delta, 0.0, trial, tmp, &fUnitConverged);
+  }
+  const double loadNorm = residual.norm(fUnitConverged);
+  if (!(loadNorm > 0.0))
+    throw Error(shell.scene.path, 0, "loads",
+                "a static analysis needs a load: the scene's loads are zero at t = end_time");
+
+  // Newton iterations of one increment to the load factor lambda from `state`; delta and mu
+  // come in as the predictor and leave as the solution (trial holds its state).
+  long totalIterations = 0, tangents = 0;
+  double tTangent = 0.0, tSolve = 0.0, tResidual = 0.0;
+  auto relative = [&](const Eigen::VectorXd& rr, double lambda) {
+    return residual.norm(rr) / (std::abs(lambda) * loadNorm);
+  };
+  // The factorised tangent is kept across iterations and increments while the residual falls
+  // at least fourfold per iteration (tangent_update: when_slow); a slower fall, or every
+  // iteration with `fresh` (every_iteration, or the retry of an increment that failed with a
+  // kept tangent), assembles a new one.
+  bool haveTangent = false, refresh = true;
+  auto newton = [&](double lambda, bool fresh) {
+    IncrementResult res;
+    auto t0 = Clock::now();
+    if (!residual.evaluate(state, delta, lambda, trial, r)) {
+      res.why = "the predictor is out of reach";
+      return res;
+    }
+    tResidual += secondsSince(t0);
+    Eigen::VectorXd rt = r - system.reaction(mu);
+    double rn = relative(rt, lambda), firstEnergy = 0.0;
+    double history[5] = {rn, rn, rn, rn, rn};
+    for (int it = 1; it <= maxIterations; ++it) {
+      res.iterations = it;
+      if (fresh || refresh || !haveTangent) {
+        haveTangent = false;
+        t0 = Clock::now();
+        const bool ok = residual.tangent(state, delta, lambda, r, K);
+        tTangent += secondsSince(t0);
+        ++tangents;
+        if (!ok) {
+          res.why = "a probe of the tangent is out of reach";
+          return res;
+        }
+        t0 = Clock::now();
+        const bool factorised = system.factorise(K, trial);
+        tSolve += secondsSince(t0);
+        if (!factorised) {
+          res.why = "the tangent is singular (a mechanism, or past a limit point)";
+          return res;
+        }
+        haveTangent = true;
+        refresh = false;
+      } else {
+        res.keptTangent = true;
+      }
+      t0 = Clock::now();
+      rhs.head(nd) = rt;
+      rhs.tail(rows) = -system.constraintValues(delta);
+      const Eigen::VectorXd step = system.solve(rhs);
+      tSolve += secondsSince(t0);
+      if (!step.allFinite()) {
+        res.why = "the Newton step is not finite";
+        return res;
+      }
+      const double energy = std::abs(step.head(nd).dot(rt));
+      if (it == 1) firstEnergy = energy;
+      res.energyNorm = firstEnergy > 0.0 ? energy / firstEnergy : 0.0;
+      // Line search on the energy s(α) = δ·(r − Gᵀμ)(Δ + αδ) (Crisfield): the residual norm is
+      // no guide on a thin shell, where a good step leaves a membrane residual hundreds of times
+      // the load. The full step stands unless s changes sign beyond 0.8 s(0) in magnitude;
+      // then regula falsi on s between 0 and 1 (at most 4 more evaluations).
+      const Eigen::VectorXd dStep = step.head(nd), muStep = step.tail(rows);
+      auto energyAt = [&](double a, double& sOut, double& nOut) {
+        t0 = Clock::now();
+        const bool okTry = residual.evaluate(state, delta + a * dStep, lambda, best, rTry);
+        tResidual += secondsSince(t0);
+        if (!okTry) return false;
+        const Eigen::VectorXd rr = rTry - system.reaction(mu + a * muStep);
+        sOut = dStep.dot(rr);
+        nOut = relative(rr, lambda);
+        return true;
+      };
+      const double s0 = dStep.dot(rt);
+      double alpha = 1.0, s1 = 0.0, n1 = 0.0;
+      bool reachable = energyAt(1.0, s1, n1);
+      for (int cut = 0; !reachable && cut < 4; ++cut) {
+        alpha *= 0.25;  // out of reach (a rotation too large, a failing material): shorten
+        reachable = energyAt(alpha, s1, n1);
+      }
+      if (!reachable) {
+        res.why = "every line-search point is out of reach";
+        return res;
+      }
+      if (s0 > 0.0 && std::abs(s1) > 0.8 * s0 && s1 < 0.0) {
+        double aLo = 0.0, sLo = s0, aHi = alpha, sHi = s1;
+        for (int ls = 0; ls < 4; ++ls) {
+          const double a = std::clamp(aLo - sLo * (aHi - aLo) / (sHi - sLo), 0.05, 1.0);
+          double sa = 0.0, na = 0.0;
+          if (!energyAt(a, sa, na)) break;
+          alpha = a;
+          if (std::abs(sa) <= 0.8 * s0) break;
+          if (sa > 0.0) aLo = a, sLo = sa;
+          else aHi = a, sHi = sa;
+        }
+      }
+      const double bestAlpha = alpha;
+      delta += bestAlpha * dStep;
+      mu += bestAlpha * muStep;
+      t0 = Clock::now();
+      residual.evaluate(state, delta, lambda, trial, r);
+      tResidual += secondsSince(t0);
+      rt = r - system.reaction(mu);
+      const double rnNew = relative(rt, lambda);
+      res.residual = rnNew;
+      if (std::getenv("SHIPRK_NEWTON_TRACE"))
+        std::fprintf(stderr, "newton λ %.6g it %d: α %.4g residual %.6g energy %.6g\n", lambda, it,
+                     bestAlpha, rnNew, res.energyNorm);
+      if (rnNew <= tol) {
+        res.converged = true;
+        return res;
+      }
+      if (!std::isfinite(rnNew) || rnNew > 1e8) {
+        res.why = "the iterations diverge (residual " + num(rnNew) + ")";
+        return res;
+      }
+      if (rnNew > 0.25 * rn) refresh = true;
+      // Stalled: no tenfold fall of the residual over the last 5 iterations, once past 8.
+      history[it % 5] = rnNew;
+      if (it >= 8 && rnNew > 0.1 * history[(it + 1) % 5]) {
+        res.why = "the residual does not fall (" + num(history[(it + 1) % 5]) + " → " +
+                  num(rnNew) + " over 4 iterations)";
+        return res;
+      }
+      rn = rnNew;
+    }
+    res.why = "no convergence in " + std::to_string(maxIterations) + " iterations (residual " +
+              num(res.residual) + ")";
+    return res;
+  };
+
+  // Load control: the user's load_steps are the output points; an increment that does not
+  // converge is cut (at most kMaxCuts times in a row), an easy one lets the next grow back.
+  constexpr int kMaxCuts = 10;
+  const double stepTarget = 1.0 / loadSteps;
+  double lambda = 0.0, dLambda = stepTarget, dLambdaPrev = 0.0;
+  int nextOutput = 1, cuts = 0, increments = 0;
+  double wExt = 0.0;
+  while (nextOutput <= loadSteps) {
+    const double outputLambda = static_cast<double>(nextOutput) / loadSteps;
+    const double target = std::min(lambda + dLambda, outputLambda);
+    const double step = target - lambda;
+    // Predictor: the last increment scaled to this one (a secant along the path).
+    if (dLambdaPrev > 0.0) {
+      delta = deltaPrev * (step / dLambdaPrev);
+      mu = muConverged * (target / lambda);
+    } else {
+      delta.setZero();
+      mu.setZero();
+    }
+    IncrementResult res = newton(target, alwaysFresh);
+    totalIterations += res.iterations;
+    if (!res.converged && res.keptTangent) {
+      // Retry with a new tangent at every iteration before cutting the increment.
+      output.progress("static: increment to load factor " + num(target) + " (" + res.why +
+                      ") retried with a new tangent at every iteration");
+      if (dLambdaPrev > 0.0) {
+        delta = deltaPrev * (step / dLambdaPrev);
+        mu = muConverged * (target / lambda);
+      } else {
+        delta.setZero();
+        mu.setZero();
+      }
+      res = newton(target, true);
+      totalIterations += res.iterations;
+    }
+    if (!res.converged) {
+      if (++cuts > kMaxCuts)
+        throw RunError("static: the load increment to factor " + num(target) +
+                       " did not converge after " + std::to_string(kMaxCuts) +
+                       " cuts (increment " + num(step) + "): " + res.why +
+                       ". The load may be above the collapse load; raise solver.load_steps, or "
+                       "use analysis: quasi_static");
+      output.progress("static: increment to load factor " + num(target) + " cut (" + res.why +
+                      "); retrying with " + num(0.25 * step));
+      dLambda = 0.25 * step;
+      continue;
+    }
+    // Converged: the trial becomes the state.
+    ShellEnergyIncrement de;
+    Eigen::VectorXd fUnitNew(nd);
+    residual.evaluate(state, delta, target, trial, r, &fUnitNew, &de);
+    for (std::size_t i = 0; i < nd; ++i)
+      wExt += 0.5 * (lambda * fUnitConverged[i] + target * fUnitNew[i]) * delta[i];
+    std::swap(state, trial);
+    state.time = 0.0;
+    fUnitConverged = fUnitNew;
+    e.internal += de.internalWork;
+    e.plastic += de.plasticWork;
+    e.hourglass += de.hourglassWork;
+    e.external = wExt;
+    deltaPrev = delta;
+    dLambdaPrev = step;
+    muConverged = mu;
+    lambda = target;
+    ++increments;
+    cuts = 0;
+    if (res.iterations <= 4 && dLambda < stepTarget) dLambda = std::min(stepTarget, 2.0 * dLambda);
+    const double wall = secondsSince(wall0);
+    if (target >= outputLambda) {
+      state.time = lambda;
+      output.sample(lambda, state, zero, e, dt);
+      output.frame(state, zero);
+      state.time = 0.0;
+      const double left = lambda > 0.0 ? wall * (1.0 - lambda) / lambda : 0.0;
+      output.progress("load step " + std::to_string(nextOutput) + "/" + std::to_string(loadSteps) +
+                      "  factor " + num(lambda) + "  " + std::to_string(res.iterations) +
+                      " Newton iterations  residual " + num(res.residual) + "  energy norm " +
+                      num(res.energyNorm) + "  elapsed " + num(wall) + " s, about " +
+                      num(left) + " s left");
+      ++nextOutput;
+    }
+  }
+  output.progress("static: " + std::to_string(increments) + " increments, " +
+                  std::to_string(totalIterations) + " Newton iterations, " +
+                  std::to_string(tangents) + " tangents (" + std::to_string(residual.numColours()) +
+                  " probe colours, " + num(tTangent) + " s), sparse LU " + num(tSolve) +
+                  " s, residual evaluations " + num(tResidual) + " s; " + std::to_string(nd) +
+                  " unknowns, " + std::to_string(rows) + " constraint rows");
+  info.steps = totalIterations;
+  info.status = "complete";
+  output.close(info, e);
+}
+
+}  // namespace shiprk
