@@ -39,6 +39,58 @@ void cayleyVector(const double theta[3], double c[3]) {
   for (int d = 0; d < 3; ++d) c[d] = s * theta[d];
 }
 
+void minimalRotation(const double fiber[3], const double theta[3], double out[3]) {
+  double y[3] = {fiber[0], fiber[1], fiber[2]};
+  rotateFiber(theta, y);
+  const double ax[3] = {fiber[1] * y[2] - fiber[2] * y[1], fiber[2] * y[0] - fiber[0] * y[2],
+                        fiber[0] * y[1] - fiber[1] * y[0]};
+  const double sn = std::sqrt(ax[0] * ax[0] + ax[1] * ax[1] + ax[2] * ax[2]);
+  const double cs = fiber[0] * y[0] + fiber[1] * y[1] + fiber[2] * y[2];
+  // angle · axis/|axis|; below 1e-150 the limit angle/sin → 1.
+  const double f = sn > 1e-150 ? std::atan2(sn, cs) / sn : 1.0;
+  for (int d = 0; d < 3; ++d) out[d] = f * ax[d];
+}
+
+void IncrementResidual::dropDrilling(const ShellState& base, Eigen::VectorXd& delta) const {
+  const ParticleModel& m = shell_.model;
+  for (std::size_t i = 0; i < m.numParticles(); ++i) {
+    const int k0 = m.memberOffset[i];
+    if (m.memberOffset[i + 1] - k0 != 1) continue;
+    double th[3] = {delta[6 * i + 3], delta[6 * i + 4], delta[6 * i + 5]}, eff[3];
+    minimalRotation(&base.fiber[3 * k0], th, eff);
+    for (int d = 0; d < 3; ++d) delta[6 * i + 3 + d] = eff[d];
+  }
+}
+
+void composeIncrement(const Eigen::VectorXd& delta, const Eigen::VectorXd& step, double alpha,
+                      Eigen::VectorXd& out) {
+  const Eigen::Index n = delta.size() / 6;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    for (int d = 0; d < 3; ++d) out[6 * i + d] = delta[6 * i + d] + alpha * step[6 * i + d];
+    // Quaternions of the correction and of the increment so far; their product back to a
+    // rotation vector (angle in [0, π]).
+    auto quat = [](const double* th, double a, double q[4]) {
+      const double t = a * std::sqrt(th[0] * th[0] + th[1] * th[1] + th[2] * th[2]);
+      const double s = t > 0.0 ? std::sin(0.5 * t) / t * a : 0.5 * a;
+      q[0] = std::cos(0.5 * t);
+      for (int d = 0; d < 3; ++d) q[1 + d] = s * th[d];
+    };
+    double p[4], q[4];
+    quat(&step[6 * i + 3], alpha, p);
+    quat(&delta[6 * i + 3], 1.0, q);
+    double r[4] = {p[0] * q[0] - p[1] * q[1] - p[2] * q[2] - p[3] * q[3],
+                   p[0] * q[1] + p[1] * q[0] + p[2] * q[3] - p[3] * q[2],
+                   p[0] * q[2] - p[1] * q[3] + p[2] * q[0] + p[3] * q[1],
+                   p[0] * q[3] + p[1] * q[2] - p[2] * q[1] + p[3] * q[0]};
+    if (r[0] < 0.0)
+      for (double& c : r) c = -c;
+    const double v = std::sqrt(r[1] * r[1] + r[2] * r[2] + r[3] * r[3]);
+    const double t = 2.0 * std::atan2(v, r[0]);
+    const double f = v > 0.0 ? t / v : 2.0;
+    for (int d = 0; d < 3; ++d) out[6 * i + 3 + d] = f * r[1 + d];
+  }
+}
+
 IncrementResidual::IncrementResidual(ShellModel& shell, double loadTime)
     : shell_(shell),
       loadTime_(loadTime),
@@ -51,6 +103,7 @@ IncrementResidual::IncrementResidual(ShellModel& shell, double loadTime)
   me_.assign(3 * n, 0.0);
   rProbe_.resize(6 * n);
   deltaProbe_.resize(6 * n);
+  probeStep_.resize(6 * n);
 }
 
 double IncrementResidual::norm(const Eigen::VectorXd& r) const {
@@ -73,8 +126,15 @@ bool IncrementResidual::evaluate(const ShellState& base, const Eigen::VectorXd& 
     const double* th = &delta[6 * i + 3];
     if (!(th[0] * th[0] + th[1] * th[1] + th[2] * th[2] <= kMaxRotation * kMaxRotation))
       return false;
+    // A particle on one component: the rotation that carries its fiber to the new one without
+    // turning about it (the drilling part of θ moves nothing, so the update must not see it:
+    // the bending hourglass rate takes the spin's in-plane components, and a drilling part
+    // composed into θ tilts them). A junction particle's rotation is fully 3D.
+    double eff[3] = {th[0], th[1], th[2]};
+    const int k0 = shell_.model.memberOffset[i];
+    if (shell_.model.memberOffset[i + 1] - k0 == 1) minimalRotation(&base.fiber[3 * k0], th, eff);
     double c[3];
-    cayleyVector(th, c);
+    cayleyVector(eff, c);
     for (int d = 0; d < 3; ++d) {
       trial.x[3 * i + d] = base.x[3 * i + d] + delta[6 * i + d];
       trial.v[3 * i + d] = 0.0;
@@ -135,9 +195,10 @@ bool IncrementResidual::tangent(const ShellState& base, const Eigen::VectorXd& d
         const std::size_t n = du.size() / 3;
         for (std::size_t i = 0; i < n; ++i)
           for (int d = 0; d < 3; ++d) {
-            deltaProbe_[6 * i + d] = delta[6 * i + d] + h * du[3 * i + d];
-            deltaProbe_[6 * i + 3 + d] = delta[6 * i + 3 + d] + h * dth[3 * i + d];
+            probeStep_[6 * i + d] = du[3 * i + d];
+            probeStep_[6 * i + 3 + d] = dth[3 * i + d];
           }
+        composeIncrement(delta, probeStep_, h, deltaProbe_);
         if (!evaluate(base, deltaProbe_, lambda, probe_, rProbe_)) {
           ok = false;
           std::fill(f.begin(), f.end(), 0.0);
@@ -157,6 +218,7 @@ bool IncrementResidual::tangent(const ShellState& base, const Eigen::VectorXd& d
 namespace {
 
 using Clock = std::chrono::steady_clock;
+const double kDrill = std::getenv("SHIPRK_DRILL") ? std::atof(std::getenv("SHIPRK_DRILL")) : 1e-6;
 double secondsSince(Clock::time_point t) {
   return std::chrono::duration<double>(Clock::now() - t).count();
 }
@@ -177,8 +239,47 @@ class NewtonSystem {
     G_.setFromTriplets(g.begin(), g.end());
   }
 
-  /// Factorises the system of tangent K with the fibers of `state`; false if singular.
-  bool factorise(const Eigen::SparseMatrix<double>& K, const ShellState& state) {
+  /// Removes from v (6N, moments in the rotation slots) the moment about each particle's own
+  /// fiber, for the particles on one component only. That rotation leaves the fiber where it
+  /// is, so no configuration can answer such a moment; the force routine still makes a small
+  /// one (the bending hourglass resultants see the spin in the stress point's frame, which is
+  /// not the particle's fiber on a curved or deformed stencil), and Newton would chase it with
+  /// a stiffness that is no stiffness of the shell. A junction particle keeps all three: a
+  /// rotation about one of its fibers turns the others.
+  void projectDrilling(const ShellState& state, Eigen::VectorXd& v) const {
+    const ParticleModel& m = shell_.model;
+    for (std::size_t i = 0; i < m.numParticles(); ++i) {
+      if (m.memberOffset[i + 1] - m.memberOffset[i] != 1) continue;
+      const double* y = &state.fiber[3 * m.memberOffset[i]];
+      double* w = &v[6 * i + 3];
+      const double c = y[0] * w[0] + y[1] * w[1] + y[2] * w[2];
+      for (int d = 0; d < 3; ++d) w[d] -= c * y[d];
+    }
+  }
+
+  /// Factorises the system of tangent K with the fibers of `state` (K projected as the
+  /// residual is: PᵀKP, projectDrilling); false if singular.
+  bool factorise(const Eigen::SparseMatrix<double>& Kfull, const ShellState& state) {
+    {
+      const ParticleModel& m = shell_.model;
+      std::vector<Eigen::Triplet<double>> pt;
+      pt.reserve(12 * m.numParticles());
+      for (std::size_t i = 0; i < m.numParticles(); ++i) {
+        const int b = static_cast<int>(6 * i);
+        for (int d = 0; d < 3; ++d) pt.emplace_back(b + d, b + d, 1.0);
+        if (m.memberOffset[i + 1] - m.memberOffset[i] != 1) {
+          for (int d = 3; d < 6; ++d) pt.emplace_back(b + d, b + d, 1.0);
+          continue;
+        }
+        const double* y = &state.fiber[3 * m.memberOffset[i]];
+        for (int a = 0; a < 3; ++a)
+          for (int c = 0; c < 3; ++c)
+            pt.emplace_back(b + 3 + a, b + 3 + c, (a == c ? 1.0 : 0.0) - y[a] * y[c]);
+      }
+      P_.resize(nd_, nd_);
+      P_.setFromTriplets(pt.begin(), pt.end());
+    }
+    const Eigen::SparseMatrix<double> K = P_ * Kfull * P_;
     double rotDiag = 0.0;
     for (std::size_t i = 0; i < nd_ / 6; ++i)
       for (int d = 3; d < 6; ++d)
@@ -188,13 +289,14 @@ class NewtonSystem {
     for (int k = 0; k < K.outerSize(); ++k)
       for (Eigen::SparseMatrix<double>::InnerIterator it(K, k); it; ++it)
         trip_.emplace_back(static_cast<int>(it.row()), static_cast<int>(it.col()), it.value());
-    appendDrillingStiffness(shell_.model, state.fiber, 1e-6 * (rotDiag > 0.0 ? rotDiag : 1.0),
+    appendDrillingStiffness(shell_.model, state.fiber, kDrill * (rotDiag > 0.0 ? rotDiag : 1.0),
                             trip_);
     // A translation the constraints leave free (the in-plane rigid motions of a plate held only
-    // against deflection) has no stiffness either: 1e-10 of the largest translational diagonal
-    // on every translation keeps the step regular. Like the drilling term it is in the matrix
-    // only, not in the residual: it changes the iterations' path by a relative 1e-10 / (the
-    // softest mode's share of the stiffness), not the equilibrium they converge to.
+    // against deflection) has no stiffness either: 1e-14 of the largest translational diagonal
+    // on every translation keeps the factorisation from breaking down on it. It is in the
+    // matrix only, not in the residual, and far below the softest physical mode (a cantilevered
+    // strip with t/L = 2.7e-4 has about 1e-10 of the largest diagonal: a regularisation of 1e-10
+    // slowed its Newton iterations to a fall of 0.8 per iteration).
     double transDiag = 0.0;
     for (std::size_t i = 0; i < nd_ / 6; ++i)
       for (int d = 0; d < 3; ++d)
@@ -202,23 +304,29 @@ class NewtonSystem {
     for (std::size_t i = 0; i < nd_; i += 6)
       for (int d = 0; d < 3; ++d)
         trip_.emplace_back(static_cast<int>(i) + d, static_cast<int>(i) + d,
-                           1e-10 * (transDiag > 0.0 ? transDiag : 1.0));
+                           1e-14 * (transDiag > 0.0 ? transDiag : 1.0));
     trip_.insert(trip_.end(), constraintTrip_.begin(), constraintTrip_.end());
     A_.resize(nd_ + rows_, nd_ + rows_);
     A_.setFromTriplets(trip_.begin(), trip_.end());
     A_.makeCompressed();
-    if (!analysed_) {
+    if (A_.nonZeros() != analysedNonZeros_) {
       lu_.analyzePattern(A_);
-      analysed_ = true;
+      analysedNonZeros_ = A_.nonZeros();
     }
     lu_.factorize(A_);
     return lu_.info() == Eigen::Success;
   }
 
-  /// [δ; δμ] for the right-hand side [r; c], with one step of iterative refinement.
+  /// [δ; δμ] for the right-hand side [r; c], with up to 3 steps of iterative refinement (thin
+  /// shells are ill-conditioned: membrane against bending stiffness).
   Eigen::VectorXd solve(const Eigen::VectorXd& rhs) {
     Eigen::VectorXd x = lu_.solve(rhs);
-    x += lu_.solve(rhs - A_ * x);
+    for (int k = 0; k < 3; ++k) {
+      const Eigen::VectorXd res = rhs - A_ * x;
+      if (res.norm() <= 1e-12 * rhs.norm()) break;
+      x += lu_.solve(res);
+    }
+    lastSolveResidual_ = (A_ * x - rhs).norm() / std::max(rhs.norm(), 1e-300);
     return x;
   }
 
@@ -226,15 +334,17 @@ class NewtonSystem {
   Eigen::VectorXd reaction(const Eigen::VectorXd& mu) const { return G_.transpose() * mu; }
   Eigen::VectorXd constraintValues(const Eigen::VectorXd& delta) const { return G_ * delta; }
   std::size_t rows() const { return rows_; }
+  double lastSolveResidual() const { return lastSolveResidual_; }
   std::size_t unknowns() const { return nd_; }
 
  private:
   const ShellModel& shell_;
   std::size_t nd_ = 0, rows_ = 0;
   std::vector<Eigen::Triplet<double>> constraintTrip_, trip_;
-  Eigen::SparseMatrix<double> G_, A_;
+  Eigen::SparseMatrix<double> G_, A_, P_;
   Eigen::SparseLU<Eigen::SparseMatrix<double>> lu_;
-  bool analysed_ = false;
+  Eigen::Index analysedNonZeros_ = -1;
+  double lastSolveResidual_ = 0.0;
 };
 
 /// The outcome of the Newton iterations of one increment.
@@ -289,7 +399,7 @@ void runStaticNewton(ShellModel& shell, ShellState& state, double dt, RunOutput&
   ShellState trial = state, best = state;
   Eigen::VectorXd delta = Eigen::VectorXd::Zero(nd), deltaPrev = Eigen::VectorXd::Zero(nd);
   Eigen::VectorXd mu = Eigen::VectorXd::Zero(rows), muConverged = Eigen::VectorXd::Zero(rows);
-  Eigen::VectorXd r(nd), rTry(nd), fUnit(nd), fUnitConverged(nd), rhs(nd + rows);
+  Eigen::VectorXd deltaTry(nd), r(nd), rTry(nd), fUnit(nd), fUnitConverged(nd), rhs(nd + rows);
   Eigen::SparseMatrix<double> K;
   {
     Eigen::VectorXd tmp(nd);
@@ -321,6 +431,7 @@ void runStaticNewton(ShellModel& shell, ShellState& state, double dt, RunOutput&
     }
     tResidual += secondsSince(t0);
     Eigen::VectorXd rt = r - system.reaction(mu);
+    system.projectDrilling(trial, rt);
     double rn = relative(rt, lambda), firstEnergy = 0.0;
     double history[5] = {rn, rn, rn, rn, rn};
     for (int it = 1; it <= maxIterations; ++it) {
@@ -366,10 +477,12 @@ void runStaticNewton(ShellModel& shell, ShellState& state, double dt, RunOutput&
       const Eigen::VectorXd dStep = step.head(nd), muStep = step.tail(rows);
       auto energyAt = [&](double a, double& sOut, double& nOut) {
         t0 = Clock::now();
-        const bool okTry = residual.evaluate(state, delta + a * dStep, lambda, best, rTry);
+        composeIncrement(delta, dStep, a, deltaTry);
+        const bool okTry = residual.evaluate(state, deltaTry, lambda, best, rTry);
         tResidual += secondsSince(t0);
         if (!okTry) return false;
-        const Eigen::VectorXd rr = rTry - system.reaction(mu + a * muStep);
+        Eigen::VectorXd rr = rTry - system.reaction(mu + a * muStep);
+        system.projectDrilling(best, rr);
         sOut = dStep.dot(rr);
         nOut = relative(rr, lambda);
         return true;
@@ -398,17 +511,31 @@ void runStaticNewton(ShellModel& shell, ShellState& state, double dt, RunOutput&
         }
       }
       const double bestAlpha = alpha;
-      delta += bestAlpha * dStep;
+      composeIncrement(delta, dStep, bestAlpha, deltaTry);
+      delta = deltaTry;
+      residual.dropDrilling(state, delta);
       mu += bestAlpha * muStep;
       t0 = Clock::now();
       residual.evaluate(state, delta, lambda, trial, r);
       tResidual += secondsSince(t0);
       rt = r - system.reaction(mu);
+      system.projectDrilling(trial, rt);
       const double rnNew = relative(rt, lambda);
       res.residual = rnNew;
       if (std::getenv("SHIPRK_NEWTON_TRACE"))
-        std::fprintf(stderr, "newton λ %.6g it %d: α %.4g residual %.6g energy %.6g\n", lambda, it,
-                     bestAlpha, rnNew, res.energyNorm);
+        std::fprintf(stderr,
+                     "newton λ %.6g it %d: α %.4g residual %.6g energy %.6g (tangents %.3g s, "
+                     "solves %.3g s, residuals %.3g s) solve residual %.3g\n",
+                     lambda, it, bestAlpha, rnNew, res.energyNorm, tTangent, tSolve, tResidual,
+                     system.lastSolveResidual());
+      if (std::getenv("SHIPRK_NEWTON_TRACE")) {
+        Eigen::Index worst = 0;
+        rt.cwiseAbs().maxCoeff(&worst);
+        const std::size_t p = static_cast<std::size_t>(worst / 6);
+        std::fprintf(stderr, "  largest residual entry %.3g at particle %zu dof %d (%.4g %.4g %.4g), %d memberships\n",
+                     rt[worst], p, static_cast<int>(worst % 6), shell.model.x[p], shell.model.y[p],
+                     shell.model.z[p], shell.model.memberOffset[p + 1] - shell.model.memberOffset[p]);
+      }
       if (rnNew <= tol) {
         res.converged = true;
         return res;
@@ -418,9 +545,10 @@ void runStaticNewton(ShellModel& shell, ShellState& state, double dt, RunOutput&
         return res;
       }
       if (rnNew > 0.25 * rn) refresh = true;
-      // Stalled: no tenfold fall of the residual over the last 5 iterations, once past 8.
+      // Stalled: no tenfold fall of the residual over the last 4 iterations, once past 5 (a
+      // smaller increment is then cheaper than crawling on).
       history[it % 5] = rnNew;
-      if (it >= 8 && rnNew > 0.1 * history[(it + 1) % 5]) {
+      if (it >= 5 && rnNew > 0.1 * history[(it + 1) % 5]) {
         res.why = "the residual does not fall (" + num(history[(it + 1) % 5]) + " → " +
                   num(rnNew) + " over 4 iterations)";
         return res;
@@ -498,7 +626,7 @@ void runStaticNewton(ShellModel& shell, ShellState& state, double dt, RunOutput&
     lambda = target;
     ++increments;
     cuts = 0;
-    if (res.iterations <= 4 && dLambda < stepTarget) dLambda = std::min(stepTarget, 2.0 * dLambda);
+    if (res.iterations <= 5 && dLambda < stepTarget) dLambda = std::min(stepTarget, 2.0 * dLambda);
     const double wall = secondsSince(wall0);
     if (target >= outputLambda) {
       state.time = lambda;

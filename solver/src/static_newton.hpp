@@ -16,6 +16,18 @@ namespace shiprk {
 /// a whole increment, so that a rigid rotation of any size below π strains nothing.
 void cayleyVector(const double theta[3], double c[3]);
 
+/// The rotation vector, with no component along `fiber`, that turns `fiber` (unit) to
+/// R(theta) fiber.
+void minimalRotation(const double fiber[3], const double theta[3], double out[3]);
+
+/// out ← delta corrected by alpha·step: translations added, rotations composed,
+/// R(out) = R(alpha·step_θ) R(delta_θ) per particle (rotation vectors, 6 per particle). The
+/// corrections are spatial rotations, so the one a fiber does not feel is the rotation about
+/// the fiber itself, whatever the rotation so far: the tangent's null direction is the current
+/// fiber, where the drilling stiffness of the Newton matrix sits.
+void composeIncrement(const Eigen::VectorXd& delta, const Eigen::VectorXd& step, double alpha,
+                      Eigen::VectorXd& out);
+
 /// The equilibrium of one load increment from a converged state: the residual
 /// r(Δ) = λ f_ext(x) − f_int(x) of the trial state reached by one update of the force routine
 /// over the increment Δ = (Δu, θ) (6 per particle: translations, rotation vector), and its
@@ -36,10 +48,15 @@ class IncrementResidual {
                 ShellState& trial, Eigen::VectorXd& r, Eigen::VectorXd* fUnit = nullptr,
                 ShellEnergyIncrement* energy = nullptr);
 
-  /// K = −∂r/∂Δ at delta by forward differences of evaluate() (6 × colours evaluations), with
+  /// K = −∂r/∂Δ at delta (rotations: spatial corrections, composeIncrement) by forward differences of evaluate() (6 × colours evaluations), with
   /// every coupled entry kept (a fixed pattern). r0 is evaluate()'s r at delta. False as above.
   bool tangent(const ShellState& base, const Eigen::VectorXd& delta, double lambda,
                const Eigen::VectorXd& r0, Eigen::SparseMatrix<double>& K);
+
+  /// Replaces the rotation of each one-component particle in delta by the rotation without
+  /// turning about the fiber that carries its base fiber to the same place (minimalRotation):
+  /// the drilling part moves nothing, and left alone the compositions pile it up.
+  void dropDrilling(const ShellState& base, Eigen::VectorXd& delta) const;
 
   int numColours() const { return colouring_.numColours; }
   /// ‖r‖ with the moments divided by the nominal spacing (both are then forces) [N].
@@ -52,7 +69,7 @@ class IncrementResidual {
   ParticleColouring colouring_;
   ShellState probe_;
   std::vector<double> f_, m_, fe_, me_;
-  Eigen::VectorXd rProbe_, deltaProbe_;
+  Eigen::VectorXd rProbe_, deltaProbe_, probeStep_;
 };
 
 /// analysis "static" (docs/solver.md).

@@ -185,7 +185,7 @@ struct SolverControls {
   int loadSteps = 20;
   /// Relative residual force norm per load step; none given: 1e-3 (quasi_static), 1e-6 (static).
   std::optional<double> residualTolerance;
-  int maxNewtonIterations = 25;  ///< static: Newton iterations per increment before it is cut
+  int maxNewtonIterations = 20;  ///< static: Newton iterations per increment before it is cut
   /// static: "when_slow" (default) keeps the factorised tangent while the residual falls at
   /// least fourfold per iteration; "every_iteration" assembles one at every iteration.
   std::string tangentUpdate = "when_slow";
