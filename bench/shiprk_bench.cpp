@@ -216,7 +216,8 @@ void printPhases(const shiprk::Scene& scene, const shiprk::ParticleModel& model,
   const double tForces = since(t);
   t = Clock::now();
   const StableStep st =
-      estimateStableStep(forces, mass, model, points, scene.solver.rotationalInertiaScaling);
+      estimateStableStep(forces, mass, model, points,
+                         {.scaleRotationalInertia = scene.solver.rotationalInertiaScaling});
   const double tStable = since(t);
   std::printf(
       "  phases (%d thread%s): stress points %.3f s, shape functions %.3f s, VCI %.3f s (%s, %d "

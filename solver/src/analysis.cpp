@@ -1,12 +1,13 @@
-// runAnalysis: setup (stress points → shape functions → mass → stable step → constraints →
-// loads), the central-difference loop with its energy watch, and output (docs/solver.md).
+// runAnalysis: the set-up in its fixed order (stress points → shape functions → mass → loads;
+// stable step → inertia scaling → constraints → step plan), then one of the analyses; the
+// explicit one is the central-difference stepper with its hooks (stepper.hpp, run_hooks.hpp;
+// docs/solver.md "The time loop"). Also the model's constraints, energies and output.
 #include "analysis.hpp"
 
 #include <omp.h>
 
 #include <algorithm>
 #include <cmath>
-#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -15,9 +16,10 @@
 #include "checkpoint.hpp"
 #include "erosion.hpp"
 #include "integration_correction.hpp"
-#include "integrator.hpp"
 #include "j2.hpp"
+#include "run_hooks.hpp"
 #include "shiprk/error.hpp"
+#include "stepper.hpp"
 
 #ifndef SHIPRK_VERSION
 #define SHIPRK_VERSION "unknown"
@@ -66,15 +68,6 @@ void inPlaneAxes(const Vec3& n, Vec3& t1, Vec3& t2) {
   const Vec3 a = std::fabs(n[0]) < 0.9 ? Vec3{1, 0, 0} : Vec3{0, 1, 0};
   t1 = unit(cross(a, n));
   t2 = cross(n, t1);
-}
-
-std::string clock(double s) {
-  char b[32];
-  if (s < 120.0)
-    std::snprintf(b, sizeof b, "%.1fs", s);
-  else
-    std::snprintf(b, sizeof b, "%dm%02ds", static_cast<int>(s / 60), static_cast<int>(s) % 60);
-  return b;
 }
 
 }  // namespace
@@ -496,124 +489,6 @@ std::string hourglassBreakdown(const ShellModel& shell, const ShellState& state,
 /// set from the warship measurements of docs/solver.md "Rotational inertia scaling".
 constexpr double kLargeGyration = 0.25;
 
-/// What the deformed state shows at a blow-up, for the report: the most distorted cell (signed
-/// area of its current corner polygon, oriented by its current fibers, over its reference area:
-/// ≤ 0 inverted, < 0.1 collapsed) and the largest equivalent plastic strain if above 100%.
-/// Empty if neither is remarkable.
-std::string deformedStateFindings(const ShellModel& shell, const ShellState& state) {
-  const ParticleModel& m = shell.model;
-  std::string out;
-  double minRatio = std::numeric_limits<double>::infinity();
-  std::size_t worstCell = 0;
-  for (std::size_t c = 0; c < m.numCells(); ++c) {
-    const int b = m.cellOffset[c], e = m.cellOffset[c + 1], comp = m.cellComponent[c];
-    double a[3] = {0, 0, 0}, a0[3] = {0, 0, 0}, f[3] = {0, 0, 0};
-    for (int k = b; k < e; ++k) {
-      const int i = m.cellNodes[k], j = m.cellNodes[k + 1 < e ? k + 1 : b];
-      const double* p = &state.x[3 * i];
-      const double* q = &state.x[3 * j];
-      a[0] += p[1] * q[2] - p[2] * q[1];
-      a[1] += p[2] * q[0] - p[0] * q[2];
-      a[2] += p[0] * q[1] - p[1] * q[0];
-      a0[0] += m.y[i] * m.z[j] - m.z[i] * m.y[j];
-      a0[1] += m.z[i] * m.x[j] - m.x[i] * m.z[j];
-      a0[2] += m.x[i] * m.y[j] - m.y[i] * m.x[j];
-      const int mk = m.membership(static_cast<std::size_t>(i), comp);
-      if (mk >= 0)
-        for (int d = 0; d < 3; ++d) f[d] += state.fiber[3 * mk + d];
-    }
-    const double ref = std::sqrt(a0[0] * a0[0] + a0[1] * a0[1] + a0[2] * a0[2]);
-    const double fn = std::sqrt(f[0] * f[0] + f[1] * f[1] + f[2] * f[2]);
-    if (!(ref > 0.0) || !(fn > 0.0)) continue;
-    const double ratio = (a[0] * f[0] + a[1] * f[1] + a[2] * f[2]) / (fn * ref);
-    if (ratio < minRatio || !std::isfinite(ratio)) {
-      minRatio = ratio;
-      worstCell = c;
-      if (!std::isfinite(ratio)) break;
-    }
-  }
-  char b[512];
-  if (minRatio < 0.1) {
-    Vec3 centroid, normal;
-    double area = 0.0;
-    m.cellGeometry(worstCell, centroid, area, normal);
-    std::snprintf(b, sizeof b,
-                  "cell %zu (reference centroid (%.6g, %.6g, %.6g) m) is %s (signed area %.3g of "
-                  "its reference area)",
-                  worstCell, centroid[0], centroid[1], centroid[2],
-                  minRatio <= 0.0 ? "inverted" : "collapsed", minRatio);
-    out = b;
-  }
-  const int nz = shell.forces->thicknessPoints();
-  double rmax = 0.0;
-  std::size_t rs = 0;
-  for (std::size_t s = 0; s < shell.points.size(); ++s)
-    for (int g = 0; g < nz; ++g) {
-      const double r = state.material.plasticStrain(s * nz + g);
-      if (r > rmax || !std::isfinite(r)) {
-        rmax = r;
-        rs = s;
-        if (!std::isfinite(r)) break;
-      }
-    }
-  if (rmax > 1.0 || !std::isfinite(rmax)) {
-    const Material& mat = shell.forces->material(rs);
-    std::snprintf(b, sizeof b,
-                  "stress point %zu at (%.6g, %.6g, %.6g) m has an equivalent plastic strain of "
-                  "%.3g%s",
-                  rs, shell.points.x[rs], shell.points.y[rs], shell.points.z[rs], rmax,
-                  mat.failureStrain > 0.0 && rmax > mat.failureStrain
-                      ? (", beyond the material's failure strain " + num(mat.failureStrain) +
-                         " (fracture is not modelled)")
-                            .c_str()
-                      : "");
-    out += (out.empty() ? "" : "; ") + std::string(b);
-  }
-  if (!out.empty())
-    out = "the deformed state shows: " + out +
-          " — the deformation is beyond what the particle spacing can follow there (refine "
-          "it) or the load beyond what the structure carries without fracture; ";
-  return out;
-}
-
-/// Throws the blow-up report: the particle with the largest velocity, time, step, causes.
-[[noreturn]] void reportBlowUp(const ShellModel& shell, const ShellState& state, long step,
-                               double dt, const StableStep& st, const std::string& what) {
-  const std::size_t n = shell.model.numParticles();
-  std::size_t worst = 0;
-  double vmax = -1.0;
-  bool nan = false;
-  for (std::size_t i = 0; i < n; ++i) {
-    const double* v = &state.v[3 * i];
-    const double s = v[0] * v[0] + v[1] * v[1] + v[2] * v[2];
-    if (!std::isfinite(s)) {
-      if (!nan) worst = i;
-      nan = true;
-    } else if (!nan && s > vmax) {
-      vmax = s, worst = i;
-    }
-  }
-  const std::string findings = deformedStateFindings(shell, state);
-  std::string cause;
-  if (dt > st.critical)
-    cause = "the time step " + num(dt) + " s is above the estimated stable step " +
-            num(st.critical) + " s: lower solver.time_step or remove it";
-  else
-    cause = std::string(findings.empty() ? "likely" : "other possible") +
-            " causes: a time step too large for the deformed state (lower "
-            "solver.safety_factor, now giving " +
-            num(dt) + " s of stable " + num(st.critical) +
-            " s), a material instability (softening or a bad material law), or a strongly "
-            "distorted or inverted stress point near that particle";
-  char where[256];
-  std::snprintf(where, sizeof where,
-                "run stopped: %s at t = %.6g s (step %ld); particle %zu at (%.6g, %.6g, %.6g) m "
-                "has the largest velocity (%s m/s); ",
-                what.c_str(), state.time, step, worst, shell.model.x[worst], shell.model.y[worst],
-                shell.model.z[worst], nan ? "NaN/Inf" : num(std::sqrt(vmax)).c_str());
-  throw RunError(where + findings + cause);
-}
-
 }  // namespace
 
 void checkRestart(const Scene& scene, const std::string& checkpointPath) {
@@ -634,40 +509,245 @@ void checkRestart(const Scene& scene, const std::string& checkpointPath) {
   checkCheckpointScene(checkpointPath, scene);
 }
 
-RunInfo runAnalysis(const Scene& scene, const ParticleModel& model, const RunOptions& options) {
-  const auto wall0 = std::chrono::steady_clock::now();
-  auto elapsed = [&wall0]() {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
-  };
-  // gmsh (and others) may have reset the OpenMP thread count of the process.
-  const int threads = std::max(1, options.threads);
-  omp_set_num_threads(threads);
-  model.validate();
+namespace {
+
+/// The analysis asked for, checked: a dynamic run needs an end time, the safety factor is in
+/// (0, 1]; a restart needs its checkpoint; a fresh run with a checkpoint path refuses one left
+/// by an unfinished run.
+struct AnalysisKind {
+  bool linearStatic = false;  ///< one sparse solve
+  bool quasi = false;         ///< no end time, no checkpoints (also true for linear static)
+};
+
+AnalysisKind checkControls(const Scene& scene, const RunOptions& options) {
   const SolverControls& ctl = scene.solver;
+  AnalysisKind k;
   // A linear static run is quasi-static as far as the set-up goes (no end time, no checkpoints).
-  const bool linearStatic = ctl.analysis == "linear_static";
-  const bool quasi = ctl.analysis == "quasi_static" || linearStatic;
-  if (!quasi && ctl.analysis != "dynamic")
+  k.linearStatic = ctl.analysis == "linear_static";
+  k.quasi = ctl.analysis == "quasi_static" || k.linearStatic;
+  if (!k.quasi && ctl.analysis != "dynamic")
     throw Error(
         scene.path, 0, "solver.analysis",
         "unknown analysis '" + ctl.analysis + "', expected dynamic, quasi_static or linear_static");
-  if (!quasi && !(ctl.endTime > 0.0))
+  if (!k.quasi && !(ctl.endTime > 0.0))
     throw Error(scene.path, 0, "solver.end_time",
                 "a dynamic analysis needs end_time > 0 s, got " + num(ctl.endTime));
   if (!(ctl.safetyFactor > 0.0 && ctl.safetyFactor <= 1.0))
     throw Error(scene.path, 0, "solver.safety_factor",
                 num(ctl.safetyFactor) + " is outside (0, 1]");
-
   const std::string& cpPath = options.checkpointPath;
-  if (options.restart && (quasi || cpPath.empty() || !options.checkOnly))
+  if (options.restart && (k.quasi || cpPath.empty() || !options.checkOnly))
     checkRestart(scene, cpPath);
-  if (!quasi && !cpPath.empty() && !options.checkOnly) {
+  if (!k.quasi && !cpPath.empty() && !options.checkOnly) {
     const bool there = std::filesystem::exists(cpPath);
     if (!options.restart && there)
       throw Error(cpPath + ": a checkpoint of an unfinished run is here (" +
                   describeCheckpoint(cpPath) +
                   "): continue it with --restart, or remove it to start again from t = 0");
   }
+  return k;
+}
+
+/// Refuses a model without a stable step (the stiffness not positive, or no estimate).
+void checkStableStep(const ParticleModel& model, const StableStep& st) {
+  if (st.critical > 0.0 && std::isfinite(st.critical)) return;
+  if (st.indefiniteParticle >= 0) {
+    const std::string where = particleWhere(model, static_cast<std::size_t>(st.indefiniteParticle));
+    throw Error("solver: no stable step exists: the linearised stiffness is not positive (the " +
+                st.indefiniteBlock + " Lanczos estimate found the Rayleigh quotient " +
+                num(st.indefiniteEigenvalue) + " 1/s² < 0), its mode concentrated at " + where +
+                ". A stiffness that is not positive comes from fibers that point against the "
+                "normals of the cells round them: a support domain reaching across a fold of "
+                "one component (both sides of a fine bow or stern within one support radius), "
+                "or normals oriented inconsistently. Refine the spacing there, split the "
+                "component, or check the fibers in the mesh preview (model-preview.vtu)");
+  }
+  throw Error("solver: the stable step estimate failed (largest frequency " + num(st.omegaMax) +
+              " rad/s); check the materials (E, ρ) and thicknesses");
+}
+
+/// The step of the run: safety × critical, or the forced solver.time_step (refused above the
+/// critical step unless allowed); for dynamics the number of steps, the step then evened out
+/// to land on end_time.
+struct StepPlan {
+  double dt = 0.0;
+  long nsteps = 0;  ///< 0 for quasi-static runs
+};
+
+StepPlan planSteps(const Scene& scene, const StableStep& st, bool quasi,
+                   const std::string& limitingWhere) {
+  const SolverControls& ctl = scene.solver;
+  StepPlan plan;
+  plan.dt = ctl.safetyFactor * st.critical;
+  if (ctl.timeStep) {
+    plan.dt = *ctl.timeStep;
+    if (!(plan.dt > 0.0))
+      throw Error(scene.path, 0, "solver.time_step", "expected a positive step");
+    if (plan.dt > st.critical && !ctl.allowUnstableStep)
+      throw Error(scene.path, 0, "solver.time_step",
+                  "the forced step " + num(plan.dt) + " s is above the estimated stable step " +
+                      num(st.critical) + " s (2/ω_max, ω_max = " + num(st.omegaMax) + " rad/s)" +
+                      (limitingWhere.empty() ? "" : " (limited at " + limitingWhere + ")") +
+                      "; central difference would diverge. Use at most " + num(st.critical) +
+                      " s, remove time_step to use " + num(ctl.safetyFactor) +
+                      " × the stable step, or set allow_unstable_step: true");
+  }
+  if (!quasi) {
+    plan.nsteps = std::max(1L, static_cast<long>(std::ceil(ctl.endTime / plan.dt - 1e-9)));
+    plan.dt = ctl.endTime / static_cast<double>(plan.nsteps);  // constant step landing on end_time
+  }
+  return plan;
+}
+
+/// The set-up's progress lines: sizes, the stable step and where it is limited, damping, the
+/// inertia scaling and its warning, the forced step, the loads' warnings.
+void reportSetUp(const ShellModel& shell, const StableStep& st, double undampedCritical,
+                 const StepPlan& plan, bool quasi, bool scaledForForcedStep,
+                 const std::string& limitingWhere, int threads, const RunOutput& output) {
+  const ParticleModel& model = shell.model;
+  const SolverControls& ctl = shell.scene.solver;
+  const double dt = plan.dt;
+  const std::size_t slots = shell.stressTable.particle.size();
+  output.progress("shiprk solver " + std::string(SHIPRK_VERSION) + ": " +
+                  std::to_string(model.numParticles()) + " particles, " +
+                  std::to_string(shell.points.size()) + " stress points × " +
+                  std::to_string(ctl.thicknessPoints) + " thickness points, " +
+                  num(static_cast<double>(slots) / std::max<std::size_t>(1, shell.points.size())) +
+                  " neighbours per stress point, mass " + num(shell.mass.totalMass) + " kg, " +
+                  std::to_string(shell.constraints->size()) + " constraint rows, " +
+                  std::to_string(threads) + " threads");
+  output.progress("stable step " + num(st.critical) + " s (ω_max " + num(st.omegaMax) +
+                  " rad/s; translational " + num(st.omegaTranslational) + ", rotational " +
+                  num(st.omegaRotational) + "); element bound Δ/c " + num(st.elementBound) +
+                  " s; using Δt = " + num(dt) + " s" +
+                  (quasi ? "" : ", " + std::to_string(plan.nsteps) + " steps"));
+  if (!limitingWhere.empty())
+    output.progress("the step is limited at " + limitingWhere +
+                    ", where the highest mode is concentrated");
+  if (const double g = shell.loads->dampingRate(); g > 0.0)
+    output.progress(std::string(g * dt > 0.3 ? "WARNING: " : "") +
+                    "fluid-structure damping (rate up to " + num(g) + " 1/s) lowers the " +
+                    "stable step from " + num(undampedCritical) + " s to " + num(st.critical) +
+                    " s; γΔt = " + num(g * dt) +
+                    (g * dt > 0.3 ? " > 0.3: the radiation term is inaccurate (lagged velocity), "
+                                    "lower solver.safety_factor (docs/loads.md §4.5)"
+                                  : ""));
+  if (st.inertiaScale > 1.0) {
+    // How large the scaled rotary inertia is against the mesh: its radius of gyration
+    // √(J/m) in spacings √(area). Near 1, bending waves a few spacings long carry as much
+    // rotary as translational inertia, and the answer depends on the scaling (measured on the
+    // warship's midship block: docs/solver.md "Rotational inertia scaling").
+    // Mass-weighted RMS over the particles: a few small cells at junctions (where the ratio
+    // is largest) do not carry the bending waves.
+    double sumJ = 0.0, sumM = 0.0;
+    for (std::size_t i = 0; i < model.numParticles(); ++i)
+      if (shell.mass.mass[i] > 0.0 && model.area[i] > 0.0)
+        sumJ += shell.mass.inertia[i] / model.area[i], sumM += shell.mass.mass[i];
+    const double gyration = sumM > 0.0 ? std::sqrt(sumJ / sumM) : 0.0;
+    output.progress(
+        "rotational inertia scaled by " + num(st.inertiaScale) + " so that the rotational step " +
+        (ctl.rotationalInertiaMargin > 1.0 && !quasi
+             ? "is " + num(ctl.rotationalInertiaMargin) + " × the "
+             : std::string("matches the ")) +
+        (scaledForForcedStep ? "forced one / safety_factor" : "translational one") +
+        "; radius of gyration " + num(gyration) + " × the local spacing (mass-weighted RMS)");
+    if (!quasi && gyration > kLargeGyration)
+      output.progress(
+          "WARNING: the scaled rotary inertia is not small against the mesh: radius of "
+          "gyration " +
+          num(gyration) + " × the local spacing (mass-weighted RMS, above " + num(kLargeGyration) +
+          "); the response of bending waves a few spacings long depends on the scaling there "
+          "(docs/solver.md \"Rotational inertia scaling\"). The scaling follows the step: "
+          "force a smaller solver.time_step, or lower solver.rotational_inertia_margin");
+  }
+  if (ctl.timeStep && dt > st.critical)
+    output.progress("WARNING: forced step above the stable step (allow_unstable_step)");
+  for (const auto& w : shell.loads->warnings()) output.progress("WARNING: " + w);
+}
+
+/// The explicit dynamics: the central difference with its hooks (energy watch, output,
+/// checkpoints, progress), from t = 0 or from the checkpoint; then the results file.
+void runExplicit(ShellModel& shell, ShellState& state, const StableStep& st, const StepPlan& plan,
+                 RunOutput& output, RunInfo& info, const RunOptions& options,
+                 const RunClock& clock) {
+  const Scene& scene = shell.scene;
+  const std::string& cpPath = options.checkpointPath;
+  const long nsteps = plan.nsteps;
+  CentralDifference stepper(shell, plan.dt);
+  // Everything the loop carries from step to step is in state, the stepper's external forces,
+  // loop and output: exactly what a checkpoint holds (checkpoint.hpp).
+  LoopState loop;
+  loop.nsteps = nsteps;
+  loop.dt = plan.dt;
+  Energies& e = loop.energies;
+  const std::string modelHash = cpPath.empty() ? std::string() : modelFingerprint(shell.model);
+  if (options.restart) {
+    loop = readCheckpoint(cpPath, scene, modelHash, nsteps, plan.dt, state, stepper.externalForce(),
+                          stepper.externalMoment(), output);
+    info.restartedFrom = loop.step;
+    output.progress("restart: continuing from " + cpPath + " at step " + std::to_string(loop.step) +
+                    " of " + std::to_string(nsteps) + " (t = " + num(state.time) + " s, " +
+                    std::to_string(output.frames()) + " frames, " +
+                    std::to_string(output.history.time.size()) + " history samples)");
+  }
+  const double wallBefore = loop.wallSeconds;  // compute time of earlier segments
+  // The hooks, in the order they run after each step: the watch before any output of a step
+  // (no NaN is written), the checkpoint after that step's output.
+  EnergyWatch watch(shell, st, loop);
+  CheckpointHook checkpoints(shell, options, modelHash, loop, output, info, clock, wallBefore,
+                             loop.step);
+  OutputHook out(shell, output, loop, checkpoints);
+  ProgressHook progress(shell, output, loop, info, clock, wallBefore, watch.floor());
+  if (!options.restart) {
+    output.startSpool();
+    stepper.start(state, e);
+    out.setup(StepView{0, nsteps, 0.0, plan.dt, false, state, e, stepper});
+    stepper.halfStep(state);
+  }
+  const long done =
+      runSteps(stepper, state, e, loop.step + 1, nsteps, {&watch, &out, &checkpoints, &progress});
+  if (done < nsteps) return;  // stopped by a signal after its checkpoint: info says so
+
+  info.steps = nsteps;
+  info.status = "complete";
+  info.wallSeconds = wallBefore + clock.elapsed();
+  try {
+    output.close(info, e);
+  } catch (const WriteError& ex) {
+    // Every step is done: keep them in a checkpoint, so that --restart only writes the results.
+    // If that write fails too, the previous checkpoint stays (writeCheckpoint renames in).
+    checkpoints.writeFinal(StepView{nsteps, nsteps, state.time, plan.dt, true, state, e, stepper});
+    throw WriteError(ex.what() + checkpoints.intact());
+  }
+  if (checkpoints.active()) {  // the results are complete: the checkpoint and frames are not needed
+    std::error_code ec;
+    std::filesystem::remove(cpPath, ec);
+    std::filesystem::remove(cpPath + ".tmp", ec);  // left by a run killed while writing one
+    if (!output.spoolDir().empty()) std::filesystem::remove_all(output.spoolDir(), ec);
+  }
+  if (const std::string h = hourglassBreakdown(shell, state, e.hourglass); !h.empty())
+    output.progress(h);
+  const std::string eroded = progress.erodedNote(state);
+  output.progress("done: " + std::to_string(nsteps) + " steps in " + clockText(info.wallSeconds) +
+                  ", energy imbalance " + num(100.0 * info.energyImbalance) + "%" +
+                  (eroded.empty() ? "" : ", " + eroded));
+}
+
+}  // namespace
+
+// The run in its fixed order: the controls checked; the model discretised (ShellModel); the
+// stable step estimated under its policy and the rotational inertia scaling applied; the
+// constraints built on the scaled mass; the step planned; the set-up reported; then one of the
+// three analyses.
+RunInfo runAnalysis(const Scene& scene, const ParticleModel& model, const RunOptions& options) {
+  const RunClock clock;
+  // gmsh (and others) may have reset the OpenMP thread count of the process.
+  const int threads = std::max(1, options.threads);
+  omp_set_num_threads(threads);
+  model.validate();
+  const SolverControls& ctl = scene.solver;
+  const AnalysisKind kind = checkControls(scene, options);
+  const bool quasi = kind.quasi;
 
   RunInfo info;
   info.version = SHIPRK_VERSION;
@@ -687,375 +767,46 @@ RunInfo runAnalysis(const Scene& scene, const ParticleModel& model, const RunOpt
                     " stress point(s), expected at least " + std::to_string(kMinStressPoints) +
                     " (2 x 2 cells): lower the spacing (now " + num(scene.resolution.spacing) +
                     " m) to at most half the smallest part's size");
-  // Quasi-static runs use fictitious dynamics: scaling the rotational inertia changes nothing
-  // in the converged answer and lets the step follow the translational one.
-  const bool scaleJ = ctl.rotationalInertiaScaling || quasi;
-  // A forced step below safety × the translational limit needs less scaling: the rotational
-  // modes are scaled only as far as that step needs. Measured on the midship block of the
-  // warship (docs/ship-models.md): its own step is 4.6× the whole ship's, the inertia scaled
-  // 17× more, and the plastic work at 1 ms doubled; forced to the ship's step with this
-  // reference, it follows the ship.
-  const double forcedOmega =
-      !quasi && ctl.timeStep && *ctl.timeStep > 0.0 ? 2.0 * ctl.safetyFactor / *ctl.timeStep : 0.0;
-  StableStep st = estimateStableStep(
-      *shell.forces, shell.mass, model, shell.points, scaleJ, 40,
-      ctl.rotationalInertiaScaling ? ctl.rotationalInertiaMargin : 1.0, forcedOmega);
-  const bool scaledForForcedStep = forcedOmega > st.omegaTranslational;
+  const StableStepPolicy policy = stableStepPolicy(ctl, quasi);
+  StableStep st = estimateStableStep(*shell.forces, shell.mass, model, shell.points, policy);
+  scaleRotationalInertia(shell.mass, st.inertiaScale);  // before the constraints use the mass
+  const bool scaledForForcedStep = policy.referenceOmega > st.omegaTranslational;
   // Velocity-dependent loads (fsi radiation damping) lower the stable step (loads.hpp).
   const double undampedCritical = st.critical;
   if (const double g = shell.loads->dampingRate(); g > 0.0)
     st.critical = dampedCriticalStep(st.critical, g);
   shell.buildConstraints();
   info.stableTimeStep = st.critical;
-  if (!(st.critical > 0.0 && std::isfinite(st.critical))) {
-    if (st.indefiniteParticle >= 0) {
-      const std::string where =
-          particleWhere(model, static_cast<std::size_t>(st.indefiniteParticle));
-      throw Error("solver: no stable step exists: the linearised stiffness is not positive (the " +
-                  st.indefiniteBlock + " Lanczos estimate found the Rayleigh quotient " +
-                  num(st.indefiniteEigenvalue) + " 1/s² < 0), its mode concentrated at " + where +
-                  ". A stiffness that is not positive comes from fibers that point against the "
-                  "normals of the cells round them: a support domain reaching across a fold of "
-                  "one component (both sides of a fine bow or stern within one support radius), "
-                  "or normals oriented inconsistently. Refine the spacing there, split the "
-                  "component, or check the fibers in the mesh preview (model-preview.vtu)");
-    }
-    throw Error("solver: the stable step estimate failed (largest frequency " + num(st.omegaMax) +
-                " rad/s); check the materials (E, ρ) and thicknesses");
-  }
-
-  double dt = ctl.safetyFactor * st.critical;
+  checkStableStep(model, st);
   const std::string limitingWhere =
       st.limitingParticle >= 0 ? particleWhere(model, static_cast<std::size_t>(st.limitingParticle))
                                : std::string();
-  if (ctl.timeStep) {
-    dt = *ctl.timeStep;
-    if (!(dt > 0.0)) throw Error(scene.path, 0, "solver.time_step", "expected a positive step");
-    if (dt > st.critical && !ctl.allowUnstableStep)
-      throw Error(scene.path, 0, "solver.time_step",
-                  "the forced step " + num(dt) + " s is above the estimated stable step " +
-                      num(st.critical) + " s (2/ω_max, ω_max = " + num(st.omegaMax) + " rad/s)" +
-                      (limitingWhere.empty() ? "" : " (limited at " + limitingWhere + ")") +
-                      "; central difference would diverge. Use at most " + num(st.critical) +
-                      " s, remove time_step to use " + num(ctl.safetyFactor) +
-                      " × the stable step, or set allow_unstable_step: true");
-  }
-  long nsteps = 0;
-  if (!quasi) {
-    nsteps = std::max(1L, static_cast<long>(std::ceil(ctl.endTime / dt - 1e-9)));
-    dt = ctl.endTime / static_cast<double>(nsteps);  // constant step landing on end_time
-  }
-  info.timeStep = dt;
+  const StepPlan plan = planSteps(scene, st, quasi, limitingWhere);
+  info.timeStep = plan.dt;
 
   std::string spool;
-  if (!quasi && !cpPath.empty()) {
-    std::filesystem::path sp(cpPath);
+  if (!quasi && !options.checkpointPath.empty()) {
+    std::filesystem::path sp(options.checkpointPath);
     spool = (sp.parent_path() / (sp.stem().string() + "-frames")).string();
   }
   RunOutput output(shell, options, spool);
-  {
-    std::size_t slots = shell.stressTable.particle.size();
-    output.progress(
-        "shiprk solver " + std::string(SHIPRK_VERSION) + ": " +
-        std::to_string(model.numParticles()) + " particles, " +
-        std::to_string(shell.points.size()) + " stress points × " +
-        std::to_string(ctl.thicknessPoints) + " thickness points, " +
-        num(static_cast<double>(slots) / std::max<std::size_t>(1, shell.points.size())) +
-        " neighbours per stress point, mass " + num(shell.mass.totalMass) + " kg, " +
-        std::to_string(shell.constraints->size()) + " constraint rows, " + std::to_string(threads) +
-        " threads");
-    output.progress("stable step " + num(st.critical) + " s (ω_max " + num(st.omegaMax) +
-                    " rad/s; translational " + num(st.omegaTranslational) + ", rotational " +
-                    num(st.omegaRotational) + "); element bound Δ/c " + num(st.elementBound) +
-                    " s; using Δt = " + num(dt) + " s" +
-                    (quasi ? "" : ", " + std::to_string(nsteps) + " steps"));
-    if (!limitingWhere.empty())
-      output.progress("the step is limited at " + limitingWhere +
-                      ", where the highest mode is concentrated");
-    if (const double g = shell.loads->dampingRate(); g > 0.0)
-      output.progress(std::string(g * dt > 0.3 ? "WARNING: " : "") +
-                      "fluid-structure damping (rate up to " + num(g) + " 1/s) lowers the " +
-                      "stable step from " + num(undampedCritical) + " s to " + num(st.critical) +
-                      " s; γΔt = " + num(g * dt) +
-                      (g * dt > 0.3 ? " > 0.3: the radiation term is inaccurate (lagged velocity), "
-                                      "lower solver.safety_factor (docs/loads.md §4.5)"
-                                    : ""));
-    if (st.inertiaScale > 1.0) {
-      // How large the scaled rotary inertia is against the mesh: its radius of gyration
-      // √(J/m) in spacings √(area). Near 1, bending waves a few spacings long carry as much
-      // rotary as translational inertia, and the answer depends on the scaling (measured on the
-      // warship's midship block: docs/solver.md "Rotational inertia scaling").
-      // Mass-weighted RMS over the particles: a few small cells at junctions (where the ratio
-      // is largest) do not carry the bending waves.
-      double sumJ = 0.0, sumM = 0.0;
-      for (std::size_t i = 0; i < model.numParticles(); ++i)
-        if (shell.mass.mass[i] > 0.0 && model.area[i] > 0.0)
-          sumJ += shell.mass.inertia[i] / model.area[i], sumM += shell.mass.mass[i];
-      const double gyration = sumM > 0.0 ? std::sqrt(sumJ / sumM) : 0.0;
-      output.progress(
-          "rotational inertia scaled by " + num(st.inertiaScale) + " so that the rotational step " +
-          (ctl.rotationalInertiaMargin > 1.0 && !quasi
-               ? "is " + num(ctl.rotationalInertiaMargin) + " × the "
-               : std::string("matches the ")) +
-          (scaledForForcedStep ? "forced one / safety_factor" : "translational one") +
-          "; radius of gyration " + num(gyration) + " × the local spacing (mass-weighted RMS)");
-      if (!quasi && gyration > kLargeGyration)
-        output.progress(
-            "WARNING: the scaled rotary inertia is not small against the mesh: radius of "
-            "gyration " +
-            num(gyration) + " × the local spacing (mass-weighted RMS, above " +
-            num(kLargeGyration) +
-            "); the response of bending waves a few spacings long depends on the scaling there "
-            "(docs/solver.md \"Rotational inertia scaling\"). The scaling follows the step: "
-            "force a smaller solver.time_step, or lower solver.rotational_inertia_margin");
-    }
-    if (ctl.timeStep && dt > st.critical)
-      output.progress("WARNING: forced step above the stable step (allow_unstable_step)");
-    for (const auto& w : shell.loads->warnings()) output.progress("WARNING: " + w);
-  }
+  reportSetUp(shell, st, undampedCritical, plan, quasi, scaledForForcedStep, limitingWhere, threads,
+              output);
   if (options.checkOnly) {
     info.status = "checked";
-    info.wallSeconds = elapsed();
+    info.wallSeconds = clock.elapsed();
     return info;
   }
 
   ShellState state;
   state.initialise(model, shell.points.size(), ctl.thicknessPoints);
-  // Eroded (torn) stress points, counted for the progress lines when a material can fail.
-  const bool canFail = shell.forces->canFail();
-  auto erodedNote = [&]() -> std::string {
-    if (!canFail) return "";
-    std::size_t n = 0;
-    for (std::size_t s = 0; s < shell.points.size(); ++s) n += shell.forces->isEroded(state, s);
-    return std::to_string(n) + " stress points eroded";
-  };
-  if (linearStatic) {
-    runLinearStatic(shell, state, dt, output, info);
-    info.wallSeconds = elapsed();
-    return info;
-  }
-  if (quasi) {
-    runDynamicRelaxation(shell, state, dt, output, info);
-    info.wallSeconds = elapsed();
-    return info;
-  }
-
-  const std::size_t n = model.numParticles();
-  std::vector<double> fint(3 * n, 0.0), mint(3 * n, 0.0), fext, mext, fextOld, mextOld;
-  std::vector<double> acc(3 * n), alpha(3 * n), vOld(3 * n), wOld(3 * n), vFull(3 * n);
-  std::vector<double> prescribed, scratch(3 * n);
-  EssentialConstraints& bc = *shell.constraints;
-
-  // v ← v + h M⁻¹(f_ext − f_int), then the M-orthogonal projection onto the constraints sets
-  // the constrained physical velocities exactly (the prescribed drive, no drift). Projecting
-  // the free update equals integrating the constrained accelerations of (the
-  // projection is linear), and also removes round-off drift. Returns the reactions' work
-  // r·v̄ h with r = M (v − v_free)/h and v̄ the mean of the old and new velocities.
-  auto stepVelocities = [&](double h, double tNew) {
-    vOld = state.v;
-    wOld = state.omega;
-    accelerations(shell.mass, fext, mext, fint, mint, acc, alpha);
-    advanceVelocities(state, h, acc, alpha);
-    if (bc.size() == 0) return 0.0;
-    vFull = state.v;
-    scratch = state.omega;
-    shell.prescribedVelocities(tNew, prescribed);
-    bc.project(state.v, state.omega, prescribed);
-    double wr = 0.0;
-    for (std::size_t i = 0; i < n; ++i)
-      for (int d = 0; d < 3; ++d) {
-        const std::size_t k = 3 * i + d;
-        wr += shell.mass.mass[i] * (state.v[k] - vFull[k]) * 0.5 * (state.v[k] + vOld[k]) +
-              shell.mass.inertia[i] * (state.omega[k] - scratch[k]) * 0.5 *
-                  (state.omega[k] + wOld[k]);
-      }
-    return wr;
-  };
-
-  // Everything the loop carries from step to step is in state, fext, mext, loop and output:
-  // exactly what a checkpoint holds (checkpoint.hpp).
-  LoopState loop;
-  loop.nsteps = nsteps;
-  loop.dt = dt;
-  Energies& e = loop.energies;
-  double& wMax = loop.wMax;
-  double& nextFrame = loop.nextFrame;
-  double& nextSample = loop.nextSample;
-  const double frameDt = scene.output.interval > 0.0 ? scene.output.interval : ctl.endTime / 20.0;
-  const double histDt =
-      scene.output.historyInterval > 0.0 ? scene.output.historyInterval : ctl.endTime / 500.0;
-  const std::string modelHash = cpPath.empty() ? std::string() : modelFingerprint(model);
-  long checkpointStep = 0;  // step of the last good checkpoint, 0: none
-  if (options.restart) {
-    loop = readCheckpoint(cpPath, scene, modelHash, nsteps, dt, state, fext, mext, output);
-    checkpointStep = loop.step;
-    info.restartedFrom = loop.step;
-    output.progress("restart: continuing from " + cpPath + " at step " + std::to_string(loop.step) +
-                    " of " + std::to_string(nsteps) + " (t = " + num(state.time) + " s, " +
-                    std::to_string(output.frames()) + " frames, " +
-                    std::to_string(output.history.time.size()) + " history samples)");
-  } else {
-    output.startSpool();
-    shell.initialVelocities(state, 0.0);
-    shell.loads->evaluate(0.0, state, fext, mext);
-    e.initialKinetic =
-        kineticEnergy(shell.mass, state.v, state.omega, state.v, state.omega, &e.rotationalKinetic);
-    e.kinetic = e.initialKinetic;
-    output.sample(0.0, state, state.v, e, dt);
-    output.frame(state, state.v);
-    nextFrame += frameDt;
-    nextSample += histDt;
-    // First half step: v^{1/2} = v^0 + Δt/2 a^0.
-    stepVelocities(0.5 * dt, 0.5 * dt);
-  }
-  const double wallBefore = loop.wallSeconds;  // compute time of earlier segments
-  const bool checkpoints = !cpPath.empty();
-  const StopSignals signals(options.handleSignals && checkpoints);
-  double lastCheckpoint = elapsed();
-  // What a write failure leaves behind, for its message (built only then: no allocation here).
-  auto intact = [&]() -> std::string {
-    if (checkpointStep > 0)
-      return "; the last checkpoint " + cpPath + " (step " + std::to_string(checkpointStep) +
-             ") is intact: continue with --restart once the cause is fixed";
-    return checkpoints ? "; no checkpoint was written yet" : "";
-  };
-
-  const double energyFloor = 1e-30 * shell.mass.totalMass;
-  bool hourglassWarned = false;  // once per run segment
-  double lastProgress = elapsed();
-  const double loopStart = lastProgress;  // the ETA counts the steps' time, not the set-up's
-  long step = 0;
-  for (step = loop.step + 1; step <= nsteps; ++step) {
-    advanceConfiguration(state, dt, shell.forces->membershipParticle());
-    const double t = state.time;
-    ShellEnergyIncrement de;
-    try {
-      de = shell.forces->update(state, dt, fint, mint);
-    } catch (const Error& ex) {
-      reportBlowUp(shell, state, step, dt, st,
-                   std::string("the stress update failed (") + ex.what() + ")");
-    }
-    e.internal += de.internalWork;
-    e.plastic += de.plasticWork;
-    e.hourglass += de.hourglassWork;
-    fextOld.swap(fext);
-    mextOld.swap(mext);
-    shell.loads->evaluate(t, state, fext, mext);
-    double dw = 0.0;
-    for (std::size_t i = 0; i < 3 * n; ++i)
-      dw += 0.5 * dt *
-            ((fextOld[i] + fext[i]) * state.v[i] + (mextOld[i] + mext[i]) * state.omega[i]);
-    e.external += dw;
-    e.external += stepVelocities(dt, t + 0.5 * dt);
-    e.kinetic = kineticEnergy(shell.mass, vOld, wOld, state.v, state.omega, &e.rotationalKinetic);
-    wMax = std::max(wMax, std::fabs(e.external));
-    if (!std::isfinite(e.kinetic) || !std::isfinite(e.internal))
-      reportBlowUp(shell, state, step, dt, st, "a velocity or stress became NaN/Inf");
-    if (step > 10 && e.kinetic > 2.0 * (e.initialKinetic + wMax) + energyFloor)
-      reportBlowUp(shell, state, step, dt, st,
-                   "the kinetic energy (" + num(e.kinetic) +
-                       " J) grew beyond twice the energy put in (" + num(e.initialKinetic + wMax) +
-                       " J)");
-
-    const bool last = step == nsteps;
-    try {
-      const bool sampleDue = t >= nextSample - 1e-9 * dt || last;
-      const bool frameDue = t >= nextFrame - 1e-9 * dt || last;
-      if (sampleDue || frameDue)  // full-step velocity, once for both outputs
-        for (std::size_t i = 0; i < 3 * n; ++i) vFull[i] = 0.5 * (vOld[i] + state.v[i]);
-      if (sampleDue) {
-        output.sample(t, state, vFull, e, dt);
-        if (!hourglassWarned)
-          if (const std::string w = hourglassEnergyWarning(e, t); !w.empty()) {
-            output.progress("WARNING: " + w);
-            hourglassWarned = true;
-          }
-        while (nextSample <= t + 1e-9 * dt) nextSample += histDt;
-      }
-      if (frameDue) {
-        output.frame(state, vFull);
-        while (nextFrame <= t + 1e-9 * dt) nextFrame += frameDt;
-      }
-    } catch (const WriteError& ex) {
-      throw WriteError(ex.what() + intact());
-    }
-    if (checkpoints && !last) {
-      int stop = StopSignals::pending();
-      if (options.stopAfterStep == step) stop = SIGTERM;
-      bool due = stop != 0 || (ctl.checkpointSteps > 0 && step % ctl.checkpointSteps == 0);
-      if (!due && ctl.checkpointInterval > 0.0 && (step & 15) == 0)
-        due = elapsed() - lastCheckpoint >= ctl.checkpointInterval;
-      if (due) {
-        const double w0 = elapsed();
-        loop.step = step;
-        loop.wallSeconds = wallBefore + w0;
-        guardWrite(
-            [&] { writeCheckpoint(cpPath, scene, modelHash, state, fext, mext, loop, output); },
-            intact());
-        checkpointStep = step;
-        lastCheckpoint = elapsed();
-        std::error_code ec;
-        const auto bytes = std::filesystem::file_size(cpPath, ec);
-        output.progress("checkpoint: step " + std::to_string(step) + " of " +
-                        std::to_string(nsteps) + " (t = " + num(t) + " s) in " + cpPath + ", " +
-                        std::to_string(ec ? 0 : bytes) + " bytes in " + clock(lastCheckpoint - w0) +
-                        "; " + std::to_string(bytesWritten()) + " bytes written by this process");
-        if (stop != 0) {
-          info.signal = stop;
-          info.steps = step;
-          info.status = "stopped: " + signalName(stop) + " at step " + std::to_string(step) +
-                        " of " + std::to_string(nsteps);
-          info.wallSeconds = wallBefore + elapsed();
-          output.progress("stopped by " + signalName(stop) + " at step " + std::to_string(step) +
-                          " of " + std::to_string(nsteps) + " (t = " + num(t) +
-                          " s); continue with --restart");
-          return info;
-        }
-      }
-    }
-    if ((step & 15) == 0) {
-      const double now = elapsed();
-      if (now - lastProgress >= 2.0) {
-        lastProgress = now;
-        const double frac = static_cast<double>(step) / static_cast<double>(nsteps);
-        const double done0 = static_cast<double>(info.restartedFrom) / static_cast<double>(nsteps);
-        const double scale = std::max(e.initialKinetic + wMax, energyFloor);
-        output.progress("step " + std::to_string(step) + "  t " + num(t) + " s  Δt " + num(dt) +
-                        " s  energy error " + num(100.0 * e.error() / scale) + "%  " +
-                        (canFail ? erodedNote() + "  " : std::string()) + num(100.0 * frac) +
-                        "% done  elapsed " + clock(wallBefore + now) + "  ETA " +
-                        clock(remainingSeconds(frac, done0, now - loopStart)));
-      }
-    }
-  }
-  info.steps = nsteps;
-  info.status = "complete";
-  info.wallSeconds = wallBefore + elapsed();
-  try {
-    output.close(info, e);
-  } catch (const WriteError& ex) {
-    // Every step is done: keep them in a checkpoint, so that --restart only writes the results.
-    // If that write fails too, the previous checkpoint stays (writeCheckpoint renames in).
-    if (checkpoints) try {
-        loop.step = nsteps;
-        loop.wallSeconds = info.wallSeconds;
-        writeCheckpoint(cpPath, scene, modelHash, state, fext, mext, loop, output);
-        checkpointStep = nsteps;
-      } catch (const Error&) {
-      }
-    throw WriteError(ex.what() + intact());
-  }
-  if (checkpoints) {  // the results are complete: the checkpoint and its frames are not needed
-    std::error_code ec;
-    std::filesystem::remove(cpPath, ec);
-    std::filesystem::remove(cpPath + ".tmp", ec);  // left by a run killed while writing one
-    if (!output.spoolDir().empty()) std::filesystem::remove_all(output.spoolDir(), ec);
-  }
-  if (const std::string h = hourglassBreakdown(shell, state, e.hourglass); !h.empty())
-    output.progress(h);
-  output.progress("done: " + std::to_string(nsteps) + " steps in " + clock(info.wallSeconds) +
-                  ", energy imbalance " + num(100.0 * info.energyImbalance) + "%" +
-                  (erodedNote().empty() ? "" : ", " + erodedNote()));
+  if (kind.linearStatic)
+    runLinearStatic(shell, state, plan.dt, output, info);
+  else if (quasi)
+    runDynamicRelaxation(shell, state, plan.dt, output, info);
+  else
+    runExplicit(shell, state, st, plan, output, info, options, clock);
+  if (quasi) info.wallSeconds = clock.elapsed();
   return info;
 }
 

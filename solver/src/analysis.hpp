@@ -55,6 +55,12 @@ struct Energies {
   double kinetic = 0.0, internal = 0.0, plastic = 0.0, external = 0.0, initialKinetic = 0.0;
   double hourglass = 0.0;          ///< the hourglass control's work, part of `internal`
   double rotationalKinetic = 0.0;  ///< the fibers' part of `kinetic` (inertia as scaled)
+  /// Adds a stress update's increments to internal, plastic and hourglass.
+  void add(const ShellEnergyIncrement& de) {
+    internal += de.internalWork;
+    plastic += de.plasticWork;
+    hourglass += de.hourglassWork;
+  }
   /// KE + IE − KE0 − W_ext (zero for an exact integrator).
   double error() const { return kinetic + internal - initialKinetic - external; }
 };

@@ -15,6 +15,7 @@
 #include "analysis.hpp"
 #include "integrator.hpp"
 #include "shiprk/error.hpp"
+#include "stepper.hpp"
 
 namespace shiprk {
 
@@ -31,9 +32,13 @@ void runDynamicRelaxation(ShellModel& shell, ShellState& state, double dt, RunOu
   // Generous: kinetic damping needs of the order of (ω_max/ω_1) steps per reset.
   const long maxIterations = 2000000;
 
-  std::vector<double> fint(3 * n, 0.0), mint(3 * n, 0.0), fext, mext, net(3 * n), netm(3 * n);
-  std::vector<double> acc(3 * n), alpha(3 * n), vOld(3 * n), wOld(3 * n), zero(3 * n, 0.0);
-  std::vector<double> prescribed;
+  // The explicit stepper's configuration update (positions, fibers, stresses, energy
+  // increments) and constraint projection; the velocities are updated here, from rest.
+  CentralDifference stepper(shell, dt);
+  const std::vector<double>& fint = stepper.internalForce();
+  const std::vector<double>& mint = stepper.internalMoment();
+  std::vector<double> fext, mext, net(3 * n), netm(3 * n);
+  std::vector<double> acc(3 * n), alpha(3 * n), zero(3 * n, 0.0);
   EssentialConstraints& bc = *shell.constraints;
   Energies e;
   output.sample(0.0, state, zero, e, dt);
@@ -83,16 +88,11 @@ void runDynamicRelaxation(ShellModel& shell, ShellState& state, double dt, RunOu
                        "): raise solver.load_steps or solver.residual_tolerance, or the load may "
                        "exceed the collapse load");
       // Central-difference update with the residual accelerations; v at half steps.
-      vOld = state.v;
-      wOld = state.omega;
       // From rest the central difference starts with a half step; a full step from rest
       // amplifies a mode of ωΔt > √2 by |1 − (ωΔt)²| > 1 at every reset.
       advanceVelocities(state, fromRest ? 0.5 * dt : dt, acc, alpha);
       fromRest = false;
-      if (bc.size() > 0) {
-        shell.prescribedVelocities(tRef, prescribed);
-        bc.project(state.v, state.omega, prescribed);
-      }
+      stepper.projection().project(state, tRef);
       double ke = 0.0;
       for (std::size_t i = 0; i < n; ++i)
         for (int d = 0; d < 3; ++d) {
@@ -115,11 +115,7 @@ void runDynamicRelaxation(ShellModel& shell, ShellState& state, double dt, RunOu
       kePrev = ke;
       for (std::size_t i = 0; i < 3 * n; ++i)
         wExt += dt * (fext[i] * state.v[i] + mext[i] * state.omega[i]);
-      advanceConfiguration(state, dt, shell.forces->membershipParticle());
-      const ShellEnergyIncrement de = shell.forces->update(state, dt, fint, mint);
-      e.internal += de.internalWork;
-      e.plastic += de.plasticWork;
-      e.hourglass += de.hourglassWork;
+      stepper.updateConfiguration(state, e);
       res = residual(lambda);
     }
     // Converged: start the next increment from rest.

@@ -42,4 +42,13 @@ LumpedMass lumpedMass(const ParticleModel& model, const StressPoints& points,
   return m;
 }
 
+void scaleRotationalInertia(LumpedMass& mass, double scale) {
+  if (mass.inertiaScale != 1.0)
+    for (auto& j : mass.inertia) j /= mass.inertiaScale;
+  mass.inertiaScale = 1.0;
+  if (scale == 1.0) return;
+  mass.inertiaScale = scale;
+  for (auto& j : mass.inertia) j *= scale;
+}
+
 }  // namespace shiprk

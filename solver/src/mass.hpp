@@ -25,4 +25,9 @@ struct LumpedMass {
 LumpedMass lumpedMass(const ParticleModel& model, const StressPoints& points,
                       const ShapeFunctionTable& table);
 
+/// Sets the rotational inertia scaling of `mass` to `scale` (J = scale × the row sum): the
+/// inertia is first unscaled if it was scaled before. The one place the scaling is applied
+/// (the stable-step estimate only finds the factor: time_step.hpp).
+void scaleRotationalInertia(LumpedMass& mass, double scale);
+
 }  // namespace shiprk

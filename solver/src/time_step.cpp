@@ -195,11 +195,29 @@ Extremes lanczos(ShellForces& forces, const LumpedMass& mass, Block block, int m
 
 }  // namespace
 
-StableStep estimateStableStep(ShellForces& forces, LumpedMass& mass, const ParticleModel& model,
-                              const StressPoints& points, bool scaleRotationalInertia,
-                              int iterations, double rotationalMargin, double referenceOmega,
-                              double tolerance) {
+StableStepPolicy stableStepPolicy(const SolverControls& ctl, bool quasiStatic) {
+  StableStepPolicy p;
+  p.scaleRotationalInertia = ctl.rotationalInertiaScaling || quasiStatic;
+  p.rotationalMargin = ctl.rotationalInertiaScaling ? ctl.rotationalInertiaMargin : 1.0;
+  // A forced step below safety × the translational limit needs less scaling: the rotational
+  // modes are scaled only as far as that step needs. Measured on the midship block of the
+  // warship (docs/ship-models.md): its own step is 4.6× the whole ship's, the inertia scaled
+  // 17× more, and the plastic work at 1 ms doubled; forced to the ship's step with this
+  // reference, it follows the ship.
+  p.referenceOmega = !quasiStatic && ctl.timeStep && *ctl.timeStep > 0.0
+                         ? 2.0 * ctl.safetyFactor / *ctl.timeStep
+                         : 0.0;
+  return p;
+}
+
+StableStep estimateStableStep(ShellForces& forces, const LumpedMass& unscaled,
+                              const ParticleModel& model, const StressPoints& points,
+                              const StableStepPolicy& policy) {
+  const int iterations = policy.iterations;
+  const double tolerance = policy.tolerance;
   StableStep r;
+  // The estimates run on a copy: unscaled for the two blocks, then scaled for the full one.
+  LumpedMass mass = unscaled;
   if (mass.inertiaScale != 1.0)
     for (auto& j : mass.inertia) j /= mass.inertiaScale;
   mass.inertiaScale = 1.0;
@@ -223,11 +241,11 @@ StableStep estimateStableStep(ShellForces& forces, LumpedMass& mass, const Parti
   const Extremes er = lanczos(forces, mass, Block::kRotation, iterations, blockTolerance);
   r.omegaTranslational = std::sqrt(estimate(et, "translational"));
   r.omegaRotational = std::sqrt(estimate(er, "rotational"));
-  const double omegaRef = std::max(r.omegaTranslational, referenceOmega);
-  if (scaleRotationalInertia && omegaRef > 0.0 && rotationalMargin * r.omegaRotational > omegaRef) {
-    const double ratio = rotationalMargin * r.omegaRotational / omegaRef;
-    mass.inertiaScale = ratio * ratio;
-    for (auto& j : mass.inertia) j *= mass.inertiaScale;
+  const double omegaRef = std::max(r.omegaTranslational, policy.referenceOmega);
+  const double margin = policy.rotationalMargin;
+  if (policy.scaleRotationalInertia && omegaRef > 0.0 && margin * r.omegaRotational > omegaRef) {
+    const double ratio = margin * r.omegaRotational / omegaRef;
+    scaleRotationalInertia(mass, ratio * ratio);
   }
   r.inertiaScale = mass.inertiaScale;
   // The full system starts from the blocks' top Ritz vectors (plus the pseudo-random vector):

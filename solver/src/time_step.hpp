@@ -7,6 +7,7 @@
 
 #include "mass.hpp"
 #include "shell_kinematics.hpp"
+#include "shiprk/scene.hpp"
 
 namespace shiprk {
 
@@ -48,19 +49,37 @@ struct StableStep {
   long limitingParticle = -1;
 };
 
-/// Estimates the stable step. If scaleRotationalInertia, sets mass.inertiaScale so that the
-/// rotational frequency is 1/rotationalMargin of the reference frequency (never below 1) before
-/// the final estimate. The reference is the translational ω_max, or referenceOmega where that
-/// is higher: a run forced to a smaller step than the translational one needs (solver.time_step)
-/// passes the frequency that step is stable for, so the inertia is scaled no more than that
-/// step needs (the scaling is not free: docs/solver.md). Each of the three estimates
-/// (translational, rotational, full) runs Lanczos until its residual bound is within
-/// `tolerance` of its Ritz value (the two blocks within kBlockToleranceFactor × tolerance), at
-/// most `iterations` steps (each a product with K and a stored basis vector of 4 bytes per dof
-/// of the block).
-StableStep estimateStableStep(ShellForces& forces, LumpedMass& mass, const ParticleModel& model,
-                              const StressPoints& points, bool scaleRotationalInertia,
-                              int iterations = 40, double rotationalMargin = 1.0,
-                              double referenceOmega = 0.0, double tolerance = kStableStepTolerance);
+/// How the stable step is estimated: the rotational inertia scaling asked for, and the Lanczos
+/// limits. Plain data: the estimate reads it and changes nothing else.
+struct StableStepPolicy {
+  /// Find the factor for the rotational inertia so that the rotational frequency is
+  /// 1/rotationalMargin of the reference frequency (never below 1). The reference is the
+  /// translational ω_max, or referenceOmega where that is higher: a run forced to a smaller
+  /// step than the translational one needs (solver.time_step) passes the frequency that step is
+  /// stable for, so the inertia is scaled no more than that step needs (the scaling is not
+  /// free: docs/solver.md).
+  bool scaleRotationalInertia = false;
+  double rotationalMargin = 1.0;
+  double referenceOmega = 0.0;  ///< [rad/s]
+  /// Each of the three estimates (translational, rotational, full) runs Lanczos until its
+  /// residual bound is within `tolerance` of its Ritz value (the two blocks within
+  /// kBlockToleranceFactor × tolerance), at most `iterations` steps (each a product with K and a
+  /// stored basis vector of 4 bytes per dof of the block).
+  int iterations = 40;
+  double tolerance = kStableStepTolerance;
+};
+
+/// The policy of a run's controls: scaling as solver.rotational_inertia_scaling asks (always for
+/// quasi-static runs, whose fictitious dynamics it does not change), its margin, and the
+/// reference frequency 2 × safety_factor / time_step of a forced step (dynamic runs).
+StableStepPolicy stableStepPolicy(const SolverControls& controls, bool quasiStatic);
+
+/// Estimates the stable step of the mass as the policy scales it, without changing the mass:
+/// StableStep::inertiaScale is the factor found (1 without scaling), which the caller applies
+/// with scaleRotationalInertia (mass.hpp) before it uses the mass. The mass may already be
+/// scaled (mass.inertiaScale ≠ 1): the estimate starts from its unscaled inertia.
+StableStep estimateStableStep(ShellForces& forces, const LumpedMass& mass,
+                              const ParticleModel& model, const StressPoints& points,
+                              const StableStepPolicy& policy = {});
 
 }  // namespace shiprk

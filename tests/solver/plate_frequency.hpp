@@ -26,7 +26,7 @@ inline PlateFrequency measurePlateFrequency(const Scene& scene, const ParticleMo
                                             double a, double h) {
   const Material& mat = model.materials.at(0);
   ShellModel shell(scene, model);
-  const StableStep st = estimateStableStep(*shell.forces, shell.mass, model, shell.points, false);
+  const StableStep st = estimateStableStep(*shell.forces, shell.mass, model, shell.points);
   shell.buildConstraints();
   const std::size_t n = model.numParticles();
   ShellState state;

@@ -66,8 +66,8 @@ StableStep checkStep(Scene sc, const ParticleModel& m) {
 StableStep stepParts(const Scene& sc, const ParticleModel& m) {
   ShellModel shell(sc, m);
   return estimateStableStep(*shell.forces, shell.mass, m, shell.points,
-                            sc.solver.rotationalInertiaScaling, 40,
-                            sc.solver.rotationalInertiaMargin);
+                            {.scaleRotationalInertia = sc.solver.rotationalInertiaScaling,
+                             .rotationalMargin = sc.solver.rotationalInertiaMargin});
 }
 
 Scene supportedPlate(const std::string& support = "simply_supported") {
@@ -248,15 +248,20 @@ TEST(Extremes, VeryThinPlateStableStepAndEnergy) {
   // changes nothing.
   {
     ShellModel shell(sc, thin);
-    const StableStep half = estimateStableStep(*shell.forces, shell.mass, thin, shell.points, true,
-                                               40, 2.0, 2.0 * am.omegaTranslational);
+    const StableStep half = estimateStableStep(*shell.forces, shell.mass, thin, shell.points,
+                                               {.scaleRotationalInertia = true,
+                                                .rotationalMargin = 2.0,
+                                                .referenceOmega = 2.0 * am.omegaTranslational});
     std::printf("forced half step: inertia x %.4e (x %.4f of the own step's), dt %.4e s\n",
                 half.inertiaScale, half.inertiaScale / am.inertiaScale, half.critical);
     EXPECT_NEAR(half.inertiaScale / am.inertiaScale, 0.25, 1e-9);
-    EXPECT_NEAR(shell.mass.inertiaScale, half.inertiaScale, 0.0);
+    // The estimate only finds the factor: the mass is scaled by the caller.
+    EXPECT_EQ(shell.mass.inertiaScale, 1.0);
     EXPECT_GT(half.critical, 0.5 * am.critical);  // still stable at half the own step
-    const StableStep below = estimateStableStep(*shell.forces, shell.mass, thin, shell.points, true,
-                                                40, 2.0, 0.5 * am.omegaTranslational);
+    const StableStep below = estimateStableStep(*shell.forces, shell.mass, thin, shell.points,
+                                                {.scaleRotationalInertia = true,
+                                                 .rotationalMargin = 2.0,
+                                                 .referenceOmega = 0.5 * am.omegaTranslational});
     EXPECT_NEAR(below.inertiaScale / am.inertiaScale, 1.0, 1e-9);
   }
   const auto rm = runSteps(sc, thin, 10000, "extreme_thin_margin_09", 0.9);
@@ -340,8 +345,9 @@ TEST(Extremes, TumbleThreeTurnsAboutInPlaneAxis) {
   Scene sc;
   sc.path = "extreme-tumble";
   ShellModel shell(sc, model);
-  const StableStep st =
-      estimateStableStep(*shell.forces, shell.mass, model, shell.points, /*scale J*/ true);
+  const StableStep st = estimateStableStep(*shell.forces, shell.mass, model, shell.points,
+                                           {.scaleRotationalInertia = true});
+  scaleRotationalInertia(shell.mass, st.inertiaScale);
   const double dt = 0.9 * st.critical;
   const long steps = 30000;
   const double turns = 3.0;

@@ -401,7 +401,7 @@ TEST(Hourglass, FreePlateCheckerboardVelocityStaysBounded) {
     Plate p;
     ShellForces forces(p.model, p.points, p.table, 3, Q, hv);
     LumpedMass mass = lumpedMass(p.model, p.points, p.table);
-    const StableStep st = estimateStableStep(forces, mass, p.model, p.points, false);
+    const StableStep st = estimateStableStep(forces, mass, p.model, p.points);
     const double dt = 0.9 * st.critical;
     const std::size_t n = p.model.numParticles();
     ShellState state;
@@ -478,9 +478,9 @@ TEST(Hourglass, StableStepEstimateConvergence) {
   for (double Q : {0.0, 0.1}) {
     ShellForces forces(model, points, table, 3, Q, HourglassVector::kReproducing);
     LumpedMass mass = lumpedMass(model, points, table);
-    const StableStep a = estimateStableStep(forces, mass, model, points, false);
+    const StableStep a = estimateStableStep(forces, mass, model, points);
     const StableStep b =
-        estimateStableStep(forces, mass, model, points, false, 400, 1.0, 0.0, 1e-7);
+        estimateStableStep(forces, mass, model, points, {.iterations = 400, .tolerance = 1e-7});
     std::printf(
         "Q = %.2f: omega_max %.6e (%d steps, %d products), converged %.6e .. %.6e (%d steps); "
         "estimate / converged %.5f; translational %.5e / %.5e, rotational %.5e / %.5e rad/s\n",

@@ -99,10 +99,14 @@ Scene plainScene(bool scaling = false, double margin = 1.0) {
   return sc;
 }
 
+/// The estimate, with the inertia scaling it finds applied to shell.mass (as runAnalysis does).
 StableStep estimate(const Scene& sc, ShellModel& shell) {
-  return estimateStableStep(*shell.forces, shell.mass, shell.model, shell.points,
-                            sc.solver.rotationalInertiaScaling, 40,
-                            sc.solver.rotationalInertiaMargin);
+  const StableStep st =
+      estimateStableStep(*shell.forces, shell.mass, shell.model, shell.points,
+                         {.scaleRotationalInertia = sc.solver.rotationalInertiaScaling,
+                          .rotationalMargin = sc.solver.rotationalInertiaMargin});
+  scaleRotationalInertia(shell.mass, st.inertiaScale);
+  return st;
 }
 
 // The Lanczos estimate of each block against the dense eigenvalues of the assembled problem: a

@@ -1,0 +1,133 @@
+// The hooks of the explicit loop (stepper.hpp), in the order runAnalysis gives them:
+//   EnergyWatch     NaN/Inf and runaway kinetic energy: the blow-up report (before any output)
+//   OutputHook      history samples and frames when due, the hourglass energy warning
+//   CheckpointHook  checkpoints when due, and the stop on SIGINT/SIGTERM (after a checkpoint)
+//   ProgressHook    a progress line every 2 s of wall time (checked every 16 steps)
+#pragma once
+
+#include <chrono>
+#include <optional>
+#include <string>
+
+#include "checkpoint.hpp"
+#include "stepper.hpp"
+#include "time_step.hpp"
+
+namespace shiprk {
+
+/// Wall time since the run began [s].
+class RunClock {
+ public:
+  double elapsed() const {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  }
+
+ private:
+  std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
+};
+
+/// "12.3s" below two minutes, "4m05s" above.
+std::string clockText(double seconds);
+
+/// Throws the blow-up report (RunError): the particle with the largest velocity, time, step,
+/// what the deformed state shows, the likely causes.
+[[noreturn]] void reportBlowUp(const ShellModel& shell, const ShellState& state, long step,
+                               double dt, const StableStep& st, const std::string& what);
+
+/// Updates the largest |W_ext| and stops the run with the blow-up report on NaN/Inf in the
+/// kinetic or internal energy, or a kinetic energy beyond twice the energy put in (after step
+/// 10), and when a step's stress update failed.
+class EnergyWatch : public StepHook {
+ public:
+  EnergyWatch(const ShellModel& shell, const StableStep& st, LoopState& loop)
+      : shell_(shell), st_(st), loop_(loop), floor_(1e-30 * shell.mass.totalMass) {}
+  bool endOfStep(const StepView& v) override;
+  void failed(const StepView& v, const std::string& what) override;
+  /// The energy scale below which the energy checks do not count [J].
+  double floor() const { return floor_; }
+
+ private:
+  const ShellModel& shell_;
+  const StableStep& st_;
+  LoopState& loop_;
+  double floor_;
+};
+
+/// Writes checkpoints when due (checkpoint_steps, checkpoint_interval, a stop signal,
+/// RunOptions::stopAfterStep) and stops the run after the checkpoint of a signal. Inactive
+/// without a checkpoint path. intact() says, for a write error's message, what is left.
+class CheckpointHook : public StepHook {
+ public:
+  /// modelHash: modelFingerprint of the model (written into each checkpoint); checkpointStep:
+  /// the step of the checkpoint a restart began from (0: none).
+  CheckpointHook(const ShellModel& shell, const RunOptions& options, std::string modelHash,
+                 LoopState& loop, RunOutput& output, RunInfo& info, const RunClock& clock,
+                 double wallBefore, long checkpointStep);
+  /// Installs the stop signals' handlers (RunOptions::handleSignals) for the loop.
+  void begin(const StepView& v) override;
+  bool endOfStep(const StepView& v) override;
+  bool active() const { return !path_.empty(); }
+  /// "; the last checkpoint PATH (step S) is intact: ..." or "; no checkpoint was written yet".
+  std::string intact() const;
+  /// The checkpoint of the finished run whose results could not be written (best effort).
+  void writeFinal(const StepView& v);
+  /// The signal that stopped the run (0: none).
+  int stoppedBy() const { return stop_; }
+
+ private:
+  void write(const StepView& v);
+  const ShellModel& shell_;
+  const RunOptions& options_;
+  const std::string& path_;
+  LoopState& loop_;
+  RunOutput& output_;
+  RunInfo& info_;
+  const RunClock& clock_;
+  const double wallBefore_;
+  const std::string modelHash_;
+  std::optional<StopSignals> signals_;
+  long checkpointStep_;  ///< step of the last good checkpoint, 0: none
+  double lastCheckpoint_;
+  int stop_ = 0;
+};
+
+/// History samples and frames at the output times; the hourglass energy warning (once).
+class OutputHook : public StepHook {
+ public:
+  OutputHook(const ShellModel& shell, RunOutput& output, LoopState& loop,
+             const CheckpointHook& checkpoints);
+  /// The initial sample and frame (step 0) and the first output times.
+  void setup(const StepView& v) override;
+  bool endOfStep(const StepView& v) override;
+
+ private:
+  RunOutput& output_;
+  LoopState& loop_;
+  const CheckpointHook& checkpoints_;
+  double frameDt_, histDt_;
+  bool hourglassWarned_ = false;  // once per run segment
+};
+
+/// "step S  t T s  Δt ...  energy error ...  ETA ..." every 2 s of wall time.
+class ProgressHook : public StepHook {
+ public:
+  ProgressHook(const ShellModel& shell, RunOutput& output, const LoopState& loop,
+               const RunInfo& info, const RunClock& clock, double wallBefore, double energyFloor);
+  /// Starts the clocks of the progress lines and the ETA: the set-up does not count.
+  void begin(const StepView& v) override;
+  bool endOfStep(const StepView& v) override;
+  /// "N stress points eroded" where a material can fail, else empty.
+  std::string erodedNote(const ShellState& state) const;
+
+ private:
+  const ShellModel& shell_;
+  RunOutput& output_;
+  const LoopState& loop_;
+  const RunInfo& info_;
+  const RunClock& clock_;
+  const double wallBefore_, energyFloor_;
+  const bool canFail_;
+  double lastProgress_, loopStart_;
+};
+
+}  // namespace shiprk

@@ -1,0 +1,128 @@
+// The explicit time step and the loop that drives it (docs/solver.md, "The time loop").
+//
+// CentralDifference owns what one step needs besides the ShellState: the internal and external
+// force vectors, the velocities of the previous half step, the constraint projection and the
+// energy increments. The loop (runSteps) calls it once per step and then the hooks, in the
+// order given, at one fixed point: after the step (positions at n, velocities at n + 1/2,
+// energies at n). Output, checkpoints, progress and the energy watch are hooks (run_hooks.hpp);
+// the model of this split is LAMMPS's Verlet::run (integrator, then fixes and output at fixed
+// points of the step) and MFEM's ODESolver (Step(x, t, dt), monitors outside). Dynamic
+// relaxation (dynamic_relaxation.cpp) uses the same configuration update and projection.
+#pragma once
+
+#include <exception>
+#include <string>
+#include <vector>
+
+#include "analysis.hpp"
+
+namespace shiprk {
+
+/// The M-orthogonal projection of the generalised velocities onto the constraints after a
+/// velocity update: the constrained physical velocities become the prescribed ones at time t
+/// (the drive, exactly; no drift). Shared by the explicit step and dynamic relaxation.
+class VelocityProjection {
+ public:
+  explicit VelocityProjection(ShellModel& shell) : shell_(shell) {}
+  bool active() const { return shell_.constraints->size() > 0; }
+  /// v, ω ← P(v, ω) with the prescribed velocities at t (nothing without constraints).
+  void project(ShellState& state, double t);
+  /// The same, returning the reactions' work r·v̄ h with r = M (v − v_free)/h and v̄ the mean
+  /// of the velocities before the update (vOld, wOld) and after the projection [J].
+  double projectWithWork(ShellState& state, double t, const std::vector<double>& vOld,
+                         const std::vector<double>& wOld);
+
+ private:
+  ShellModel& shell_;
+  std::vector<double> prescribed_, vFree_, wFree_;
+};
+
+/// The stress update of a step threw: its message ("the stress update failed (...)"); the
+/// loop hands it to the hooks' failed() (the energy watch reports the blow-up).
+class StepFailed : public std::exception {
+ public:
+  explicit StepFailed(std::string what) : what_(std::move(what)) {}
+  const char* what() const noexcept override { return what_.c_str(); }
+
+ private:
+  std::string what_;
+};
+
+/// Central difference (Newmark β = 0, γ = ½; integrator.hpp) on a ShellModel with a constant
+/// step: v, ω at half steps, x, fibers and stresses at full steps.
+class CentralDifference {
+ public:
+  CentralDifference(ShellModel& shell, double dt);
+  double dt() const { return dt_; }
+
+  /// A fresh start at t = 0: the scene's initial velocities (projected), the loads at 0 and the
+  /// initial kinetic energy (e.initialKinetic, e.kinetic). Then the initial output, then
+  /// halfStep().
+  void start(ShellState& state, Energies& e);
+  /// The first half step v^{1/2} = v^0 + Δt/2 M⁻¹ f^0 (projected at Δt/2).
+  void halfStep(ShellState& state);
+  /// One step n → n + 1: configuration and stresses (updateConfiguration), the loads at
+  /// t^{n+1}, the external work of the loads over the step and of the reactions, the velocities
+  /// to n + 3/2 with their projection, and the kinetic energy of the full-step velocities.
+  /// Throws StepFailed if the stress update throws shiprk::Error.
+  void step(ShellState& state, Energies& e);
+
+  /// x ← x + Δt v, fibers turned by ω Δt, t ← t + Δt, then the stress update at the new
+  /// configuration (internal forces and moments) and its energy increments. Dynamic relaxation
+  /// calls this directly (it updates the velocities its own way).
+  void updateConfiguration(ShellState& state, Energies& e);
+
+  /// The full-step translational velocity (v^{n−1/2} + v^{n+1/2})/2 of the last step.
+  const std::vector<double>& fullStepVelocity(const ShellState& state);
+
+  VelocityProjection& projection() { return projection_; }
+  const std::vector<double>& internalForce() const { return fint_; }
+  const std::vector<double>& internalMoment() const { return mint_; }
+  /// The external force and moment at the current full step (what a checkpoint holds).
+  std::vector<double>& externalForce() { return fext_; }
+  std::vector<double>& externalMoment() { return mext_; }
+
+ private:
+  /// v ← v + h M⁻¹(f_ext − f_int), ω likewise, then the projection at tNew; returns the
+  /// reactions' work (0 without constraints). Keeps the old velocities in vOld_, wOld_.
+  double stepVelocities(ShellState& state, double h, double tNew);
+
+  ShellModel& shell_;
+  double dt_;
+  VelocityProjection projection_;
+  std::vector<double> fint_, mint_, fext_, mext_, fextOld_, mextOld_;
+  std::vector<double> acc_, alpha_, vOld_, wOld_, vFull_;
+};
+
+/// What a hook sees at its point of the loop.
+struct StepView {
+  long step = 0;    ///< the step just completed (0 before the first)
+  long nsteps = 0;  ///< the run's last step
+  double time = 0.0;
+  double dt = 0.0;
+  bool last = false;  ///< step == nsteps
+  ShellState& state;
+  Energies& energies;
+  CentralDifference& stepper;
+};
+
+/// A hook at the fixed points of the explicit loop. endOfStep runs after every step, the hooks
+/// in the order given to runSteps; returning false stops the loop after that step (the hooks
+/// after it do not run). failed runs when a step's stress update threw.
+class StepHook {
+ public:
+  virtual ~StepHook() = default;
+  /// Once, at the initial state of a fresh run (step 0, before the first half step).
+  virtual void setup(const StepView&) {}
+  /// Once, when the loop begins (fresh or continued run), before its first step.
+  virtual void begin(const StepView&) {}
+  virtual bool endOfStep(const StepView& view) = 0;
+  virtual void failed(const StepView&, const std::string&) {}
+};
+
+/// Steps first … nsteps, the hooks after each. Returns the last step done (nsteps, or the step
+/// a hook stopped at). A StepFailed goes to every hook's failed(), then on as a RunError.
+long runSteps(CentralDifference& stepper, ShellState& state, Energies& e, long first, long nsteps,
+              const std::vector<StepHook*>& hooks);
+
+}  // namespace shiprk
