@@ -12,6 +12,7 @@ endif()
 option(SHIPRK_NATIVE "Optimise for this machine's CPU (-march=native); off = portable x86-64" OFF)
 option(SHIPRK_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(SHIPRK_WERROR "Treat warnings in our code as errors" OFF)
+option(SHIPRK_MPI "Build the MPI pieces (Open MPI, parallel HDF5; docs/parallel.md) and their tests (ctest -L mpi)" OFF)
 option(SHIPRK_FUZZ "Build the libFuzzer targets in tests/fuzz (needs clang; see docs/reliability.md)" OFF)
 
 # Before the dependencies: CGAL's config declares BUILD_TESTING with default OFF.

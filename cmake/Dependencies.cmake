@@ -6,8 +6,23 @@ find_package(OpenMP REQUIRED COMPONENTS CXX)
 set(CGAL_DO_NOT_WARN_ABOUT_CMAKE_BUILD_TYPE TRUE)
 find_package(CGAL REQUIRED)
 
-set(HDF5_PREFER_PARALLEL FALSE)
+# The default build uses Debian's serial HDF5; SHIPRK_MPI=ON the Open MPI flavour
+# (libhdf5-openmpi-dev: /usr/lib/x86_64-linux-gnu/hdf5/openmpi, found through its h5pcc wrapper).
+if(SHIPRK_MPI)
+  find_package(MPI REQUIRED COMPONENTS C CXX)
+  set(HDF5_PREFER_PARALLEL TRUE)
+  find_program(SHIPRK_H5PCC NAMES h5pcc.openmpi h5pcc)
+  if(SHIPRK_H5PCC AND NOT HDF5_C_COMPILER_EXECUTABLE)
+    set(HDF5_C_COMPILER_EXECUTABLE ${SHIPRK_H5PCC})
+  endif()
+else()
+  set(HDF5_PREFER_PARALLEL FALSE)
+endif()
 find_package(HDF5 REQUIRED COMPONENTS C)
+if(SHIPRK_MPI AND NOT HDF5_IS_PARALLEL)
+  message(FATAL_ERROR "SHIPRK_MPI=ON needs the parallel HDF5 (Debian: libhdf5-openmpi-dev); "
+                      "found a serial one: ${HDF5_C_LIBRARIES}")
+endif()
 
 find_package(VTK 9 REQUIRED COMPONENTS
   CommonCore CommonDataModel CommonColor IOXML IOImage

@@ -2,7 +2,9 @@
 add_subdirectory(materials)
 
 # shiprk_solver: RKPM shell dynamics. Internal headers in src/ are visible to the tests.
-file(GLOB SHIPRK_SOLVER_SOURCES CONFIGURE_DEPENDS src/*.cpp)
+# src/parallel: the communicator, the chunked sums, the ownership (docs/parallel.md); without
+# SHIPRK_MPI the communicator is the serial one.
+file(GLOB SHIPRK_SOLVER_SOURCES CONFIGURE_DEPENDS src/*.cpp src/parallel/*.cpp)
 if(NOT SHIPRK_SOLVER_SOURCES)
   set(SHIPRK_SOLVER_SOURCES ${PROJECT_SOURCE_DIR}/cmake/empty.cpp)
 endif()
@@ -12,3 +14,7 @@ target_link_libraries(shiprk_solver PUBLIC shiprk_common PRIVATE shiprk_warnings
                       OpenMP::OpenMP_CXX)
 target_compile_definitions(shiprk_solver PRIVATE SHIPRK_VERSION="${PROJECT_VERSION}"
                            SHIPRK_BUILD_FLAGS="${SHIPRK_BUILD_FLAGS}")
+if(SHIPRK_MPI)
+  target_link_libraries(shiprk_solver PRIVATE MPI::MPI_CXX)
+  target_compile_definitions(shiprk_solver PRIVATE SHIPRK_HAVE_MPI=1)
+endif()

@@ -29,6 +29,23 @@ if(TARGET test_common)
 endif()
 shiprk_test_suite(test_mesher mesher unit 300 shiprk_mesher gmsh::gmsh ${VTK_LIBRARIES})
 shiprk_test_suite(test_solver solver unit 300 shiprk_solver CGAL::CGAL OpenMP::OpenMP_CXX)
+# The MPI pieces (solver/src/parallel) under mpirun at 1-4 ranks: ctest label mpi, built only
+# with SHIPRK_MPI=ON (docs/parallel.md). --oversubscribe: more ranks than cores (CI has 2).
+if(SHIPRK_MPI)
+  add_executable(test_mpi parallel/test_mpi.cpp parallel/mpi_main.cpp)
+  target_link_libraries(test_mpi PRIVATE shiprk_solver MPI::MPI_CXX OpenMP::OpenMP_CXX
+                        shiprk_warnings GTest::gtest)
+  target_include_directories(test_mpi PRIVATE ${PROJECT_SOURCE_DIR}/solver/src
+                             ${PROJECT_SOURCE_DIR}/tests)
+  foreach(np 1 2 3 4)
+    add_test(NAME Mpi.Pieces.np${np}
+             COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} ${np} --oversubscribe
+                     --allow-run-as-root ${MPIEXEC_PREFLAGS} $<TARGET_FILE:test_mpi>
+                     ${MPIEXEC_POSTFLAGS})
+    set_tests_properties(Mpi.Pieces.np${np} PROPERTIES LABELS mpi TIMEOUT 300
+                         ENVIRONMENT "OMP_NUM_THREADS=1")
+  endforeach()
+endif()
 shiprk_test_suite(test_post post unit 300 shiprk_post ${VTK_LIBRARIES} HDF5::HDF5)
 shiprk_test_suite(test_validation validation validation 1800 shiprk_mesher shiprk_solver
                   shiprk_post OpenMP::OpenMP_CXX)

@@ -17,6 +17,7 @@
 #include "erosion.hpp"
 #include "integration_correction.hpp"
 #include "j2.hpp"
+#include "parallel/chunked_sum.hpp"
 #include "run_hooks.hpp"
 #include "shiprk/error.hpp"
 #include "stepper.hpp"
@@ -233,22 +234,17 @@ double kineticEnergy(const LumpedMass& mass, const std::vector<double>& va,
                      const std::vector<double>& wb, double* rotational) {
   // A fixed split into kChunks particle ranges, each summed in order, the partial sums added
   // in order: parallel, and the same bits for any thread count (no allocation).
-  constexpr int kChunks = 64;
+  constexpr int kChunks = static_cast<int>(parallel::kKineticEnergyChunks);
   double partial[kChunks], partialRot[kChunks];
   const std::size_t n = mass.mass.size();
 #pragma omp parallel for schedule(static)
   for (int c = 0; c < kChunks; ++c) {
     double e = 0.0, er = 0.0;
     for (std::size_t i = n * c / kChunks; i < n * (c + 1) / kChunks; ++i) {
-      double t = 0.0, r = 0.0;
-      for (int d = 0; d < 3; ++d) {
-        const double v = 0.5 * (va[3 * i + d] + vb[3 * i + d]);
-        const double w = 0.5 * (wa[3 * i + d] + wb[3 * i + d]);
-        t += v * v;
-        r += w * w;
-      }
-      e += 0.5 * (mass.mass[i] * t + mass.inertia[i] * r);
-      er += 0.5 * mass.inertia[i] * r;
+      double t[2];
+      kineticEnergyTerms(mass, va, wa, vb, wb, i, t);
+      e += t[0];
+      er += t[1];
     }
     partial[c] = e;
     partialRot[c] = er;

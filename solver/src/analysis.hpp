@@ -76,8 +76,26 @@ double remainingSeconds(double done, double doneAtStart, double stepSeconds);
 /// than 10% of it (the usual rule of thumb, there against the internal energy); empty otherwise.
 std::string hourglassEnergyWarning(const Energies& e, double time);
 
+/// The terms of kineticEnergy's sum for particle i: out[0] = ½(m |v̄|² + J |ω̄|²), out[1] =
+/// ½ J |ω̄|², v̄ = (v_a + v_b)/2, ω̄ = (ω_a + ω_b)/2. Shared with the distributed sum.
+inline void kineticEnergyTerms(const LumpedMass& mass, const std::vector<double>& va,
+                               const std::vector<double>& wa, const std::vector<double>& vb,
+                               const std::vector<double>& wb, std::size_t i, double* out) {
+  double t = 0.0, r = 0.0;
+  for (int d = 0; d < 3; ++d) {
+    const double v = 0.5 * (va[3 * i + d] + vb[3 * i + d]);
+    const double w = 0.5 * (wa[3 * i + d] + wb[3 * i + d]);
+    t += v * v;
+    r += w * w;
+  }
+  out[0] = 0.5 * (mass.mass[i] * t + mass.inertia[i] * r);
+  out[1] = 0.5 * mass.inertia[i] * r;
+}
+
 /// Kinetic energy of the full-step velocities (v_a + v_b)/2 from two half steps; `rotational`,
-/// when given, receives the part of the angular velocities.
+/// when given, receives the part of the angular velocities. Summed over the fixed grid
+/// ChunkGrid::evenSplit(n, kKineticEnergyChunks) (parallel/chunked_sum.hpp): the same bits for
+/// any thread count and, summed by ChunkedSum, for any rank count.
 double kineticEnergy(const LumpedMass& mass, const std::vector<double>& va,
                      const std::vector<double>& wa, const std::vector<double>& vb,
                      const std::vector<double>& wb, double* rotational = nullptr);

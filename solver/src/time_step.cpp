@@ -8,6 +8,8 @@
 #include <cstdint>
 #include <vector>
 
+#include "parallel/chunked_sum.hpp"
+
 namespace shiprk {
 
 namespace {
@@ -15,8 +17,9 @@ namespace {
 enum class Block { kAll, kTranslation, kRotation };
 
 /// Entries per partial sum of the reductions: fixed, so that the sums are the same bits for any
-/// thread count (each chunk is summed in index order, the chunks in chunk order).
-constexpr std::size_t kChunk = 4096;
+/// thread count (each chunk is summed in index order, the chunks in chunk order): the grid
+/// ChunkGrid::fixedSize(n, kLanczosChunk) of the distributed sums (parallel/chunked_sum.hpp).
+constexpr std::size_t kChunk = parallel::kLanczosChunk;
 
 std::size_t chunks(std::size_t n) { return (n + kChunk - 1) / kChunk; }
 
