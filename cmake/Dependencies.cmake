@@ -19,9 +19,13 @@ else()
   set(HDF5_PREFER_PARALLEL FALSE)
 endif()
 find_package(HDF5 REQUIRED COMPONENTS C)
-if(SHIPRK_MPI AND NOT HDF5_IS_PARALLEL)
-  message(FATAL_ERROR "SHIPRK_MPI=ON needs the parallel HDF5 (Debian: libhdf5-openmpi-dev); "
-                      "found a serial one: ${HDF5_C_LIBRARIES}")
+if(SHIPRK_MPI)
+  if(NOT HDF5_IS_PARALLEL)
+    message(FATAL_ERROR "SHIPRK_MPI=ON needs the parallel HDF5 (Debian: libhdf5-openmpi-dev); "
+                        "found a serial one: ${HDF5_C_LIBRARIES}")
+  endif()
+  # The parallel hdf5.h includes mpi.h; FindHDF5's target does not say so.
+  set_property(TARGET HDF5::HDF5 APPEND PROPERTY INTERFACE_LINK_LIBRARIES MPI::MPI_C)
 endif()
 
 find_package(VTK 9 REQUIRED COMPONENTS

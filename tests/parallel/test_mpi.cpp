@@ -158,7 +158,9 @@ TEST(Mpi, GhostExchangeOfAPartitionedPlate) {
   std::printf("rank %d of %d: %zu stress points, %lld particles, %zu ghosts, %zu peers\n", c.rank(),
               c.size(), own.pointStart[c.rank() + 1] - own.pointStart[c.rank()],
               static_cast<long long>(owned), h.ghosts.size(), h.peers.size());
-  if (c.size() == 1) EXPECT_TRUE(h.ghosts.empty());
+  if (c.size() == 1) {
+    EXPECT_TRUE(h.ghosts.empty());
+  }
 }
 
 }  // namespace
