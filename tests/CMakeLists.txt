@@ -45,6 +45,14 @@ if(SHIPRK_MPI)
     set_tests_properties(Mpi.Pieces.np${np} PROPERTIES LABELS mpi TIMEOUT 300
                          ENVIRONMENT "OMP_NUM_THREADS=1")
   endforeach()
+  # 2 ranks x 2 OpenMP threads each; passive waiting: spinning threads of two ranks on two
+  # cores take minutes instead of seconds.
+  add_test(NAME Mpi.Pieces.np2.threads2
+           COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} 2 --oversubscribe
+                   --allow-run-as-root --bind-to none ${MPIEXEC_PREFLAGS} $<TARGET_FILE:test_mpi>
+                   ${MPIEXEC_POSTFLAGS})
+  set_tests_properties(Mpi.Pieces.np2.threads2 PROPERTIES LABELS mpi TIMEOUT 300
+                       ENVIRONMENT "OMP_NUM_THREADS=2;OMP_WAIT_POLICY=PASSIVE")
 endif()
 shiprk_test_suite(test_post post unit 300 shiprk_post ${VTK_LIBRARIES} HDF5::HDF5)
 shiprk_test_suite(test_validation validation validation 1800 shiprk_mesher shiprk_solver

@@ -424,6 +424,7 @@ ShellForces::ShellForces(const ParticleModel& model, const StressPoints& points,
     }
   }
   buffer_.assign(6 * nslots, 0.0);
+  pointEnd_ = ns;
   pointWork_.assign(ns, 0.0);
   pointPlastic_.assign(ns, 0.0);
   pointHourglass_.assign(ns, 0.0);
@@ -498,8 +499,9 @@ void ShellForces::evaluate(Mode mode, ShellState& state, double dt, std::vector<
   long failedPoint = -1;
   std::string failure;
 
+  const std::size_t sBegin = std::min(pointBegin_, ns), sEnd = std::min(pointEnd_, ns);
 #pragma omp parallel for schedule(static)
-  for (std::size_t s = 0; s < ns; ++s) {
+  for (std::size_t s = sBegin; s < sEnd; ++s) {
     const int b = table_.offset[s], e = table_.offset[s + 1];
     // Lamina sums (current, mid and velocity), each a 3-vector.
     double a1[3] = {0, 0, 0}, a2[3] = {0, 0, 0};                       // Σ N,ξ x_I, Σ N,η x_I

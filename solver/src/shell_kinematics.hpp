@@ -118,6 +118,21 @@ class ShellForces {
   const Material& material(std::size_t s) const { return model_.materials[pointMaterial_[s]]; }
   /// Membership → particle.
   const std::vector<int>& membershipParticle() const { return memberParticle_; }
+
+  // --- distributed runs (parallel/distributed_forces.hpp) ---
+  /// Evaluate only the stress points [begin, end) (a rank's own) in update and applyStiffness;
+  /// the other points' slot contributions and works stay as they were (zero if never
+  /// evaluated), and the forces returned are then partial. Default: all points.
+  void setPointRange(std::size_t begin, std::size_t end) {
+    pointBegin_ = begin;
+    pointEnd_ = end;
+  }
+  /// The last evaluation's contribution of every CSR slot: 6 per slot (force, moment).
+  const std::vector<double>& slotContributions() const { return buffer_; }
+  /// The last update's internal, plastic and hourglass work per stress point [J].
+  const std::vector<double>& pointInternalWork() const { return pointWork_; }
+  const std::vector<double>& pointPlasticWork() const { return pointPlastic_; }
+  const std::vector<double>& pointHourglassWork() const { return pointHourglass_; }
   /// The failure test of stress point s (its material's criterion, thickness and spacing).
   PointFailure pointFailure(std::size_t s) const {
     const MaterialRuntime& r = runtime_[pointMaterial_[s]];
@@ -168,6 +183,7 @@ class ShellForces {
   std::vector<double> buffer_;          ///< 6 per slot: force, moment contribution
   std::vector<double> pointWork_, pointPlastic_;  ///< per stress point, last evaluation
   std::vector<double> pointHourglass_;            ///< per stress point, last evaluation
+  std::size_t pointBegin_ = 0, pointEnd_ = 0;     ///< setPointRange; the constructor: all
   double hourglassQ_ = 0.0;
   HourglassVector hourglassVector_ = HourglassVector::kReproducing;
   bool hourglassTangent_ = false;  ///< scale the hourglass stiffness by the current tangent

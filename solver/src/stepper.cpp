@@ -31,8 +31,8 @@ double VelocityProjection::projectWithWork(ShellState& state, double t,
   return wr;
 }
 
-CentralDifference::CentralDifference(ShellModel& shell, double dt)
-    : shell_(shell), dt_(dt), projection_(shell) {
+CentralDifference::CentralDifference(ShellModel& shell, double dt, InternalForces* forces)
+    : shell_(shell), dt_(dt), forces_(forces), projection_(shell) {
   const std::size_t n3 = 3 * shell.model.numParticles();
   fint_.assign(n3, 0.0);
   mint_.assign(n3, 0.0);
@@ -65,7 +65,8 @@ double CentralDifference::stepVelocities(ShellState& state, double h, double tNe
 
 void CentralDifference::updateConfiguration(ShellState& state, Energies& e) {
   advanceConfiguration(state, dt_, shell_.forces->membershipParticle());
-  e.add(shell_.forces->update(state, dt_, fint_, mint_));
+  e.add(forces_ ? forces_->update(state, dt_, fint_, mint_)
+                : shell_.forces->update(state, dt_, fint_, mint_));
 }
 
 void CentralDifference::step(ShellState& state, Energies& e) {

@@ -48,11 +48,25 @@ class StepFailed : public std::exception {
   std::string what_;
 };
 
+/// Where a step's internal forces come from: by default ShellForces::update over every stress
+/// point; a distributed run evaluates its own stress points and assembles the forces across the
+/// ranks (parallel/distributed_forces.hpp). Ownership and exchange live behind this.
+class InternalForces {
+ public:
+  virtual ~InternalForces() = default;
+  /// As ShellForces::update: stresses from n to n+1, the internal force and moment at n+1 of
+  /// every particle (3N each), the step's energy increments (all to the serial bits).
+  virtual ShellEnergyIncrement update(ShellState& state, double dt, std::vector<double>& force,
+                                      std::vector<double>& moment) = 0;
+};
+
 /// Central difference (Newmark β = 0, γ = ½; integrator.hpp) on a ShellModel with a constant
 /// step: v, ω at half steps, x, fibers and stresses at full steps.
 class CentralDifference {
  public:
-  CentralDifference(ShellModel& shell, double dt);
+  /// `forces`: where the internal forces come from (nullptr: shell.forces, all stress points);
+  /// it must outlive the stepper.
+  CentralDifference(ShellModel& shell, double dt, InternalForces* forces = nullptr);
   double dt() const { return dt_; }
 
   /// A fresh start at t = 0: the scene's initial velocities (projected), the loads at 0 and the
@@ -89,6 +103,7 @@ class CentralDifference {
 
   ShellModel& shell_;
   double dt_;
+  InternalForces* forces_;
   VelocityProjection projection_;
   std::vector<double> fint_, mint_, fext_, mext_, fextOld_, mextOld_;
   std::vector<double> acc_, alpha_, vOld_, wOld_, vFull_;

@@ -7,14 +7,19 @@
 
 #include <cmath>
 #include <cstdint>
+#include <cstring>
+#include <memory>
 #include <random>
 #include <vector>
 
 #include "analysis.hpp"
 #include "parallel/chunked_sum.hpp"
 #include "parallel/communicator.hpp"
+#include "parallel/distributed_forces.hpp"
 #include "parallel/partition.hpp"
 #include "solver/test_helpers.hpp"
+#include "stepper.hpp"
+#include "time_step.hpp"
 
 namespace shiprk {
 namespace {
@@ -161,6 +166,136 @@ TEST(Mpi, GhostExchangeOfAPartitionedPlate) {
   if (c.size() == 1) {
     EXPECT_TRUE(h.ghosts.empty());
   }
+}
+
+// --- the distributed explicit step ----------------------------------------------------------
+
+struct Stepped {
+  ShellState state;
+  Energies energies;
+  std::size_t eroded = 0;  ///< eroded stress points among those checked
+};
+
+/// `steps` explicit steps of the scene at 0.9 of the stable step, as runAnalysis sets them up;
+/// with `own`, the internal forces distributed over the communicator's ranks. `eroded` counts
+/// the points of [s0, s1).
+Stepped stepScene(const Scene& sc, const ParticleModel& model, long steps, const Ownership* own,
+                  const Communicator& comm, std::size_t s0, std::size_t s1) {
+  ShellModel shell(sc, model);
+  const StableStep st = estimateStableStep(*shell.forces, shell.mass, model, shell.points,
+                                           stableStepPolicy(sc.solver, false));
+  scaleRotationalInertia(shell.mass, st.inertiaScale);
+  shell.buildConstraints();
+  Stepped out;
+  out.state.initialise(model, shell.points.size(), sc.solver.thicknessPoints);
+  std::unique_ptr<DistributedForces> distributed;
+  if (own)
+    distributed = std::make_unique<DistributedForces>(comm, *shell.forces, shell.stressTable, *own);
+  CentralDifference stepper(shell, 0.9 * st.critical, distributed.get());
+  stepper.start(out.state, out.energies);
+  stepper.halfStep(out.state);
+  runSteps(stepper, out.state, out.energies, 1, steps, {});
+  for (std::size_t s = s0; s < s1; ++s) out.eroded += shell.forces->isEroded(out.state, s);
+  return out;
+}
+
+bool sameBits(const std::vector<double>& a, const std::vector<double>& b) {
+  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
+}
+
+/// The distributed run against the serial one (each rank runs both): every particle's state,
+/// the energies, and the material state of the rank's own stress points, to the bit.
+void expectSerialBits(const Scene& sc, const ParticleModel& model, long steps, const Ownership& own,
+                      const char* what) {
+  const Communicator c = Communicator::world();
+  const std::size_t r = static_cast<std::size_t>(c.rank());
+  const std::size_t s0 = own.pointStart[r], s1 = own.pointStart[r + 1];
+  const Stepped serial = stepScene(sc, model, steps, nullptr, c, s0, s1);
+  const Stepped dist = stepScene(sc, model, steps, &own, c, s0, s1);
+  EXPECT_TRUE(sameBits(dist.state.x, serial.state.x)) << what;
+  EXPECT_TRUE(sameBits(dist.state.v, serial.state.v)) << what;
+  EXPECT_TRUE(sameBits(dist.state.omega, serial.state.omega)) << what;
+  EXPECT_TRUE(sameBits(dist.state.fiber, serial.state.fiber)) << what;
+  EXPECT_EQ(dist.energies.kinetic, serial.energies.kinetic) << what;
+  EXPECT_EQ(dist.energies.internal, serial.energies.internal) << what;
+  EXPECT_EQ(dist.energies.plastic, serial.energies.plastic) << what;
+  EXPECT_EQ(dist.energies.external, serial.energies.external) << what;
+  EXPECT_EQ(dist.energies.hourglass, serial.energies.hourglass) << what;
+  const int nz = sc.solver.thicknessPoints, stride = serial.state.material.stride();
+  std::size_t differ = 0;
+  for (std::size_t s = s0; s < s1; ++s)
+    differ += std::memcmp(dist.state.material.point(s * nz), serial.state.material.point(s * nz),
+                          sizeof(double) * static_cast<std::size_t>(nz * stride)) != 0;
+  EXPECT_EQ(differ, 0u) << what;
+  EXPECT_EQ(dist.eroded, serial.eroded) << what;
+  const std::int64_t eroded = c.sum(static_cast<std::int64_t>(dist.eroded));
+  if (c.rank() == 0)
+    std::printf("%s, %d ranks: %ld steps, KE %.6e J, plastic %.6e J, %lld points eroded\n", what,
+                c.size(), steps, dist.energies.kinetic, dist.energies.plastic,
+                static_cast<long long>(eroded));
+}
+
+/// A jittered plastic plate, simply supported, under a follower pressure that yields it.
+TEST(MpiStep, PlasticPlateWithFollowerPressureIsTheSerialBits) {
+  const Communicator c = Communicator::world();
+  Material m = elasticSteel();
+  m.yieldStress = 2.5e8;
+  const ParticleModel model = makePlateModel(15, 13, 0.6, 0.5, 0.004, m, 0.25, 7);
+  Scene sc;
+  sc.path = "mpi-plate";
+  BoundarySpec b;
+  b.type = "simply_supported";
+  b.region.set = "edges";
+  sc.boundaries.push_back(b);
+  LoadSpec p;
+  p.type = "pressure";
+  p.params.numbers["magnitude"] = 3e6;
+  p.params.numbers["follower"] = 1.0;
+  sc.loads.push_back(p);
+  sc.solver.rotationalInertiaScaling = true;
+  sc.solver.endTime = 1.0;
+  ShellModel shell(sc, model);
+  const Ownership own =
+      partitionModel(model, shell.points, shell.stressTable, sc.solver.thicknessPoints, c.size());
+  expectSerialBits(sc, model, 400, own, "plastic plate, ownership by cost");
+  // A deliberately bad partition: random cuts of both ranges (the same on every rank).
+  std::mt19937 rng(29);
+  Ownership bad;
+  for (const std::size_t total : {shell.points.size(), model.numParticles()}) {
+    std::uniform_int_distribution<std::size_t> cut(0, total);
+    std::vector<std::size_t> start{0, total};
+    for (int k = 1; k < c.size(); ++k) start.push_back(cut(rng));
+    std::sort(start.begin(), start.end());
+    (total == shell.points.size() ? bad.pointStart : bad.particleStart) = start;
+  }
+  expectSerialBits(sc, model, 150, bad, "plastic plate, random cuts");
+}
+
+/// The pulled strip of Erosion.PulledStripTearsAndStopsCarryingLoad, shorter: prescribed
+/// velocities on both ends, a failure strain reached in the middle, the tear across the ranks'
+/// cuts (rows of the grid).
+TEST(MpiStep, ErodingStripPulledByPrescribedVelocitiesIsTheSerialBits) {
+  const Communicator c = Communicator::world();
+  Material mat = elasticSteel();
+  mat.yieldStress = 3.0e8;
+  mat.failureStrain = 0.04;
+  const ParticleModel model = makePlateModel(41, 9, 0.2, 0.04, 0.002, mat);
+  Scene sc;
+  sc.path = "mpi-strip";
+  for (const auto& [set, vx] :
+       {std::pair<std::string, double>{"edge_x0", -5.0}, {"edge_x1", 5.0}}) {
+    BoundarySpec b;
+    b.type = "prescribed_velocity";
+    b.region.set = set;
+    b.velocity = {vx, 0.0, 0.0};
+    sc.boundaries.push_back(b);
+  }
+  sc.solver.rotationalInertiaScaling = true;
+  sc.solver.endTime = 1.0;
+  ShellModel shell(sc, model);
+  const Ownership own =
+      partitionModel(model, shell.points, shell.stressTable, sc.solver.thicknessPoints, c.size());
+  expectSerialBits(sc, model, 1200, own, "eroding strip");
 }
 
 }  // namespace
