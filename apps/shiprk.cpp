@@ -309,8 +309,30 @@ std::string modelSceneMismatch(const shiprk::ParticleModel& model, const shiprk:
          ": they differ in " + what + tail;
 }
 
+/// `shiprk run` on ranks 1 … N−1 of a distributed run (docs/parallel.md): rank 0 takes the
+/// folder, logs, meshes and writes; these wait for its model, then compute their part quietly.
+int cmdRunFollower(const GlobalOptions& g, const std::string& scenePath, std::string modelPath,
+                   bool checkOnly) {
+  const auto scene = readScene(scenePath);
+  shiprk::mpiBarrier();  // rank 0 has the model
+  if (modelPath.empty()) modelPath = (fs::path(g.outDir) / "model.h5").string();
+  const shiprk::ParticleModel model = shiprk::readModel(modelPath);
+  shiprk::RunOptions opt;
+  opt.threads = threadsOf(g);
+  opt.checkOnly = checkOnly;
+  opt.quiet = true;
+  shiprk::runAnalysis(scene, model, opt);
+  return 0;
+}
+
 int cmdRun(const GlobalOptions& g, const std::string& scenePath, std::string modelPath,
            bool checkOnly, bool restart) {
+  const int ranks = shiprk::mpiSize();
+  if (ranks > 1 && restart)
+    throw UsageError("--restart: distributed runs write no checkpoints yet (" +
+                     std::to_string(ranks) + " ranks; docs/parallel.md)");
+  if (ranks > 1 && shiprk::mpiRank() != 0)
+    return cmdRunFollower(g, scenePath, modelPath, checkOnly);
   lockOutputFolder(g.outDir);
   gLog = std::make_unique<RunLog>(fs::path(g.outDir) / "run.log");
   logLine("shiprk " + std::string(SHIPRK_VERSION) + " run " + scenePath + " -o " + g.outDir +
@@ -352,6 +374,10 @@ int cmdRun(const GlobalOptions& g, const std::string& scenePath, std::string mod
     std::ofstream copy(fs::path(g.outDir) / "scene.yaml");
     copy << scene.text;
   }
+  if (ranks > 1) {  // the other ranks read the model now (cmdRunFollower)
+    say(g, "run: " + std::to_string(ranks) + " ranks (docs/parallel.md); no checkpoints");
+    shiprk::mpiBarrier();
+  }
   const shiprk::RunEstimate estimate = shiprk::estimateRun(model, scene);
   say(g, estimate.describe());
   if (const std::string w = shiprk::checkResources(estimate, g.outDir); !w.empty())
@@ -361,9 +387,9 @@ int cmdRun(const GlobalOptions& g, const std::string& scenePath, std::string mod
   opt.threads = threadsOf(g);
   opt.verbose = g.verbose;
   opt.checkOnly = checkOnly;
-  opt.checkpointPath = checkpointPath;
+  opt.checkpointPath = ranks > 1 ? std::string() : checkpointPath;
   opt.restart = restart;
-  opt.handleSignals = true;
+  opt.handleSignals = ranks == 1;
   // Progress goes to the log always and to the terminal unless -q.
   opt.quiet = false;
   const bool quiet = g.quiet;
@@ -386,6 +412,7 @@ int cmdRun(const GlobalOptions& g, const std::string& scenePath, std::string mod
     return kExitStopped;
   }
   say(g, "run: " + std::to_string(info.steps) + " steps in " + human(info.wallSeconds) + " on " +
+             (ranks > 1 ? std::to_string(ranks) + " ranks × " : std::string()) +
              std::to_string(info.threads) + " thread(s), status " + info.status +
              (info.restartedFrom > 0 ? " (continued from the checkpoint at step " +
                                            std::to_string(info.restartedFrom) + ")"
@@ -720,12 +747,15 @@ std::string unknownCommand(const CLI::App& app, const std::string& word) {
 int fail(int code, const std::string& what) {
   logLine("error: " + what);
   std::cerr << "shiprk: error: " << what << "\n";
+  // Under mpirun a rank that fails alone would leave the others waiting: end them all.
+  if (shiprk::mpiSize() > 1) shiprk::mpiAbort(code);
   return code;
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
+  const shiprk::MpiSession mpi(&argc, &argv);  // MPI builds under mpirun (docs/parallel.md)
   CLI::App app{"shiprk: meshfree (RKPM) elasto-plastic shell dynamics of ship structures"};
   app.set_version_flag("--version", std::string("shiprk ") + SHIPRK_VERSION);
   app.require_subcommand(1);

@@ -53,6 +53,16 @@ if(SHIPRK_MPI)
                    ${MPIEXEC_POSTFLAGS})
   set_tests_properties(Mpi.Pieces.np2.threads2 PROPERTIES LABELS mpi TIMEOUT 300
                        ENVIRONMENT "OMP_NUM_THREADS=2;OMP_WAIT_POLICY=PASSIVE")
+  # The command: mpirun -np 2, 3, 4 shiprk run of the CLI plate against the serial run (h5py).
+  find_program(SHIPRK_MPI_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH)
+  if(SHIPRK_MPI_PYTHON3 AND TARGET shiprk)
+    add_test(NAME Mpi.Run.CliPlateResultsAreTheSerialBits
+             COMMAND ${SHIPRK_MPI_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/parallel/mpirun_cli.py
+                     $<TARGET_FILE:shiprk> ${MPIEXEC_EXECUTABLE}
+                     ${CMAKE_CURRENT_SOURCE_DIR}/scenes/cli_small_plate.yaml 2 3 4)
+    set_tests_properties(Mpi.Run.CliPlateResultsAreTheSerialBits PROPERTIES LABELS mpi
+                         TIMEOUT 300)
+  endif()
 endif()
 shiprk_test_suite(test_post post unit 300 shiprk_post ${VTK_LIBRARIES} HDF5::HDF5)
 shiprk_test_suite(test_validation validation validation 1800 shiprk_mesher shiprk_solver

@@ -18,6 +18,9 @@
 #include "integration_correction.hpp"
 #include "j2.hpp"
 #include "parallel/chunked_sum.hpp"
+#include "parallel/communicator.hpp"
+#include "parallel/distributed_forces.hpp"
+#include "parallel/partition.hpp"
 #include "run_hooks.hpp"
 #include "shiprk/error.hpp"
 #include "stepper.hpp"
@@ -664,12 +667,25 @@ void reportSetUp(const ShellModel& shell, const StableStep& st, double undampedC
 /// The explicit dynamics: the central difference with its hooks (energy watch, output,
 /// checkpoints, progress), from t = 0 or from the checkpoint; then the results file.
 void runExplicit(ShellModel& shell, ShellState& state, const StableStep& st, const StepPlan& plan,
-                 RunOutput& output, RunInfo& info, const RunOptions& options,
-                 const RunClock& clock) {
+                 RunOutput& output, RunInfo& info, const RunOptions& options, const RunClock& clock,
+                 const parallel::Communicator& comm) {
   const Scene& scene = shell.scene;
   const std::string& cpPath = options.checkpointPath;
   const long nsteps = plan.nsteps;
-  CentralDifference stepper(shell, plan.dt);
+  // Over several ranks: each evaluates its own stress points (parallel/distributed_forces.hpp);
+  // their states are gathered where the output reads every point (frames, the closing lines).
+  std::unique_ptr<parallel::DistributedForces> distributed;
+  parallel::Ownership own;
+  if (comm.distributed()) {
+    own = parallel::partitionModel(shell.model, shell.points, shell.stressTable,
+                                   scene.solver.thicknessPoints, comm.size());
+    distributed =
+        std::make_unique<parallel::DistributedForces>(comm, *shell.forces, shell.stressTable, own);
+  }
+  auto syncPoints = [&](ShellState& s) {
+    if (distributed) parallel::gatherPointStates(comm, own, s);
+  };
+  CentralDifference stepper(shell, plan.dt, distributed.get());
   // Everything the loop carries from step to step is in state, the stepper's external forces,
   // loop and output: exactly what a checkpoint holds (checkpoint.hpp).
   LoopState loop;
@@ -694,14 +710,18 @@ void runExplicit(ShellModel& shell, ShellState& state, const StableStep& st, con
                              loop.step);
   OutputHook out(shell, output, loop, checkpoints);
   ProgressHook progress(shell, output, loop, info, clock, wallBefore, watch.floor());
+  PointStateSync sync(out, syncPoints);
+  if (distributed)
+    progress.agreeAcross([&comm](bool due) { return comm.max(due ? 1.0 : 0.0) > 0.0; }, syncPoints);
   if (!options.restart) {
     output.startSpool();
     stepper.start(state, e);
     out.setup(StepView{0, nsteps, 0.0, plan.dt, false, state, e, stepper});
     stepper.halfStep(state);
   }
-  const long done =
-      runSteps(stepper, state, e, loop.step + 1, nsteps, {&watch, &out, &checkpoints, &progress});
+  std::vector<StepHook*> hooks{&watch, &out, &checkpoints, &progress};
+  if (distributed) hooks.insert(hooks.begin() + 1, &sync);  // before the frames read the points
+  const long done = runSteps(stepper, state, e, loop.step + 1, nsteps, hooks);
   if (done < nsteps) return;  // stopped by a signal after its checkpoint: info says so
 
   info.steps = nsteps;
@@ -715,6 +735,7 @@ void runExplicit(ShellModel& shell, ShellState& state, const StableStep& st, con
     checkpoints.writeFinal(StepView{nsteps, nsteps, state.time, plan.dt, true, state, e, stepper});
     throw WriteError(ex.what() + checkpoints.intact());
   }
+  syncPoints(state);           // the closing lines read every point
   if (checkpoints.active()) {  // the results are complete: the checkpoint and frames are not needed
     std::error_code ec;
     std::filesystem::remove(cpPath, ec);
@@ -736,6 +757,30 @@ void runExplicit(ShellModel& shell, ShellState& state, const StableStep& st, con
 // constraints built on the scaled mass; the step planned; the set-up reported; then one of the
 // three analyses.
 RunInfo runAnalysis(const Scene& scene, const ParticleModel& model, const RunOptions& options) {
+  return runAnalysis(scene, model, options, parallel::Communicator::world());
+}
+
+RunInfo runAnalysis(const Scene& scene, const ParticleModel& model, const RunOptions& allOptions,
+                    const parallel::Communicator& comm) {
+  // Over several ranks rank 0 writes and reports; the others compute only.
+  RunOptions quietOptions;
+  if (comm.rank() != 0) {
+    quietOptions = allOptions;
+    quietOptions.resultsPath.clear();
+    quietOptions.quiet = true;
+    quietOptions.progress = nullptr;
+  }
+  const RunOptions& options = comm.rank() != 0 ? quietOptions : allOptions;
+  if (comm.distributed()) {
+    if (scene.solver.analysis != "dynamic")
+      throw Error(scene.path, 0, "solver.analysis",
+                  "a " + scene.solver.analysis + " analysis runs on one rank only (" +
+                      std::to_string(comm.size()) +
+                      " ranks here): distributed runs are explicit dynamics (docs/parallel.md)");
+    if (!options.checkpointPath.empty() || options.restart)
+      throw Error("checkpoints are not written by distributed runs yet (" +
+                  std::to_string(comm.size()) + " ranks; docs/parallel.md): run without them");
+  }
   const RunClock clock;
   // gmsh (and others) may have reset the OpenMP thread count of the process.
   const int threads = std::max(1, options.threads);
@@ -801,7 +846,7 @@ RunInfo runAnalysis(const Scene& scene, const ParticleModel& model, const RunOpt
   else if (quasi)
     runDynamicRelaxation(shell, state, plan.dt, output, info);
   else
-    runExplicit(shell, state, st, plan, output, info, options, clock);
+    runExplicit(shell, state, st, plan, output, info, options, clock, comm);
   if (quasi) info.wallSeconds = clock.elapsed();
   return info;
 }

@@ -23,6 +23,17 @@
 
 namespace shiprk {
 
+namespace parallel {
+class Communicator;
+}
+
+/// runAnalysis on the ranks of `comm` (the public one passes Communicator::world(): serial
+/// unless the process runs under mpirun with SHIPRK_MPI). With more than one rank the explicit
+/// analysis is distributed (docs/parallel.md): rank 0 writes the results and the progress, the
+/// others are quiet; quasi-static and linear static analyses and checkpoints are refused there.
+RunInfo runAnalysis(const Scene& scene, const ParticleModel& model, const RunOptions& options,
+                    const parallel::Communicator& comm);
+
 /// Everything built once before the time loop. Not copyable or movable: loads hold references.
 struct ShellModel {
   ShellModel(const Scene& scene, const ParticleModel& model);

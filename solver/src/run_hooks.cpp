@@ -262,8 +262,8 @@ bool OutputHook::endOfStep(const StepView& v) {
   const double t = v.time, dt = v.dt;
   try {
     const bool sampleDue = t >= loop_.nextSample - 1e-9 * dt || v.last;
-    const bool frameDue = t >= loop_.nextFrame - 1e-9 * dt || v.last;
-    if (!sampleDue && !frameDue) return true;
+    const bool due = frameDue(v);
+    if (!sampleDue && !due) return true;
     const std::vector<double>& vFull = v.stepper.fullStepVelocity(v.state);  // once for both
     if (sampleDue) {
       output_.sample(t, v.state, vFull, v.energies, dt);
@@ -274,7 +274,7 @@ bool OutputHook::endOfStep(const StepView& v) {
         }
       while (loop_.nextSample <= t + 1e-9 * dt) loop_.nextSample += histDt_;
     }
-    if (frameDue) {
+    if (due) {
       output_.frame(v.state, vFull);
       while (loop_.nextFrame <= t + 1e-9 * dt) loop_.nextFrame += frameDt_;
     }
@@ -315,7 +315,10 @@ std::string ProgressHook::erodedNote(const ShellState& state) const {
 bool ProgressHook::endOfStep(const StepView& v) {
   if ((v.step & 15) != 0) return true;
   const double now = clock_.elapsed();
-  if (now - lastProgress_ < 2.0) return true;
+  bool due = now - lastProgress_ >= 2.0;
+  if (agree_) due = agree_(due);
+  if (!due) return true;
+  if (sync_) sync_(v.state);
   lastProgress_ = now;
   const double nsteps = static_cast<double>(v.nsteps);
   const double frac = static_cast<double>(v.step) / nsteps;

@@ -6,6 +6,7 @@
 #pragma once
 
 #include <chrono>
+#include <functional>
 #include <optional>
 #include <string>
 
@@ -99,6 +100,10 @@ class OutputHook : public StepHook {
   /// The initial sample and frame (step 0) and the first output times.
   void setup(const StepView& v) override;
   bool endOfStep(const StepView& v) override;
+  /// Whether endOfStep writes a frame after this step.
+  bool frameDue(const StepView& v) const {
+    return v.time >= loop_.nextFrame - 1e-9 * v.dt || v.last;
+  }
 
  private:
   RunOutput& output_;
@@ -118,6 +123,12 @@ class ProgressHook : public StepHook {
   bool endOfStep(const StepView& v) override;
   /// "N stress points eroded" where a material can fail, else empty.
   std::string erodedNote(const ShellState& state) const;
+  /// Distributed runs: whether a line is due is agreed across the ranks (`agree` of this rank's
+  /// answer, collective), and `sync` completes the state before the line reads it.
+  void agreeAcross(std::function<bool(bool)> agree, std::function<void(ShellState&)> sync) {
+    agree_ = std::move(agree);
+    sync_ = std::move(sync);
+  }
 
  private:
   const ShellModel& shell_;
@@ -128,6 +139,24 @@ class ProgressHook : public StepHook {
   const double wallBefore_, energyFloor_;
   const bool canFail_;
   double lastProgress_, loopStart_;
+  std::function<bool(bool)> agree_;
+  std::function<void(ShellState&)> sync_;
+};
+
+/// Distributed runs: completes the stress points' states (each rank holds its own) before a
+/// step's frame reads every point; placed before the OutputHook.
+class PointStateSync : public StepHook {
+ public:
+  PointStateSync(const OutputHook& output, std::function<void(ShellState&)> sync)
+      : output_(output), sync_(std::move(sync)) {}
+  bool endOfStep(const StepView& v) override {
+    if (output_.frameDue(v)) sync_(v.state);
+    return true;
+  }
+
+ private:
+  const OutputHook& output_;
+  std::function<void(ShellState&)> sync_;
 };
 
 }  // namespace shiprk

@@ -8,8 +8,10 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <filesystem>
 #include <memory>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "analysis.hpp"
@@ -17,6 +19,8 @@
 #include "parallel/communicator.hpp"
 #include "parallel/distributed_forces.hpp"
 #include "parallel/partition.hpp"
+#include "shiprk/error.hpp"
+#include "shiprk/results.hpp"
 #include "solver/test_helpers.hpp"
 #include "stepper.hpp"
 #include "time_step.hpp"
@@ -296,6 +300,138 @@ TEST(MpiStep, ErodingStripPulledByPrescribedVelocitiesIsTheSerialBits) {
   const Ownership own =
       partitionModel(model, shell.points, shell.stressTable, sc.solver.thicknessPoints, c.size());
   expectSerialBits(sc, model, 1200, own, "eroding strip");
+}
+
+// --- runAnalysis over the ranks ---------------------------------------------------------------
+
+/// Every frame and history of two results files, to the bit ("" if equal, else what differs).
+std::string resultsDifference(const std::string& a, const std::string& b) {
+  ResultsReader ra(a), rb(b);
+  if (ra.numFrames() != rb.numFrames()) return "frame counts";
+  for (std::size_t k = 0; k < ra.numFrames(); ++k) {
+    const Frame fa = ra.frame(k), fb = rb.frame(k);
+    const std::string at = " of frame " + std::to_string(k);
+    if (fa.time != fb.time) return "time" + at;
+    if (!sameBits(fa.displacement, fb.displacement)) return "displacement" + at;
+    if (!sameBits(fa.velocity, fb.velocity)) return "velocity" + at;
+    if (!sameBits(fa.fiber, fb.fiber)) return "fiber" + at;
+    if (!sameBits(fa.plasticStrainMid, fb.plasticStrainMid)) return "plasticStrainMid" + at;
+    if (!sameBits(fa.plasticStrainMax, fb.plasticStrainMax)) return "plasticStrainMax" + at;
+    if (!sameBits(fa.misesMid, fb.misesMid)) return "misesMid" + at;
+    if (!sameBits(fa.misesMax, fb.misesMax)) return "misesMax" + at;
+    if (!sameBits(fa.thicknessStrain, fb.thicknessStrain)) return "thicknessStrain" + at;
+    if (!sameBits(fa.particlePlasticStrainMax, fb.particlePlasticStrainMax))
+      return "particlePlasticStrainMax" + at;
+  }
+  const History& ha = ra.history();
+  const History& hb = rb.history();
+  const std::pair<const char*, std::pair<const std::vector<double>*, const std::vector<double>*>>
+      series[] = {{"time", {&ha.time, &hb.time}},
+                  {"kinetic", {&ha.kineticEnergy, &hb.kineticEnergy}},
+                  {"internal", {&ha.internalEnergy, &hb.internalEnergy}},
+                  {"plastic", {&ha.plasticDissipation, &hb.plasticDissipation}},
+                  {"external", {&ha.externalWork, &hb.externalWork}},
+                  {"time step", {&ha.timeStep, &hb.timeStep}},
+                  {"hourglass", {&ha.hourglassEnergy, &hb.hourglassEnergy}},
+                  {"rotational", {&ha.rotationalKineticEnergy, &hb.rotationalKineticEnergy}}};
+  for (const auto& [name, v] : series)
+    if (!sameBits(*v.first, *v.second)) return std::string("history ") + name;
+  if (ha.gaugeDisplacement.size() != hb.gaugeDisplacement.size()) return "gauges";
+  for (std::size_t g = 0; g < ha.gaugeDisplacement.size(); ++g)
+    if (!sameBits(ha.gaugeDisplacement[g], hb.gaugeDisplacement[g]) ||
+        !sameBits(ha.gaugeVelocity[g], hb.gaugeVelocity[g]))
+      return "gauge " + ha.gaugeNames[g];
+  return "";
+}
+
+/// runAnalysis of the scene serially on rank 0 (the serial communicator), then over all ranks;
+/// rank 0 compares the two results files.
+void expectSerialResults(const Scene& sc, const ParticleModel& model, const std::string& name) {
+  const Communicator c = Communicator::world();
+  const std::string base = (std::filesystem::temp_directory_path() /
+                            ("shiprk_mpi_" + name + "_np" + std::to_string(c.size())))
+                               .string();
+  RunOptions o;
+  o.quiet = true;
+  RunInfo serial;
+  if (c.rank() == 0) {
+    std::filesystem::remove(base + "_serial.h5");
+    o.resultsPath = base + "_serial.h5";
+    serial = runAnalysis(sc, model, o, Communicator());
+  }
+  c.barrier();
+  if (c.rank() == 0) std::filesystem::remove(base + "_ranks.h5");
+  o.resultsPath = base + "_ranks.h5";
+  const RunInfo ranks = runAnalysis(sc, model, o, c);
+  EXPECT_EQ(ranks.status, "complete");
+  if (c.rank() != 0) return;
+  EXPECT_EQ(ranks.steps, serial.steps);
+  EXPECT_EQ(ranks.energyImbalance, serial.energyImbalance);
+  EXPECT_EQ(resultsDifference(base + "_serial.h5", base + "_ranks.h5"), "") << name;
+  std::printf("%s: %ld steps, results file identical at %d ranks\n", name.c_str(), ranks.steps,
+              c.size());
+  std::filesystem::remove(base + "_serial.h5");
+  std::filesystem::remove(base + "_ranks.h5");
+}
+
+TEST(MpiRun, PlasticPlateResultsFileIsTheSerialOne) {
+  Material m = elasticSteel();
+  m.yieldStress = 2.5e8;
+  const ParticleModel model = makePlateModel(15, 13, 0.6, 0.5, 0.004, m, 0.25, 7);
+  Scene sc;
+  sc.path = "mpi-run-plate";
+  BoundarySpec b;
+  b.type = "simply_supported";
+  b.region.set = "edges";
+  sc.boundaries.push_back(b);
+  LoadSpec p;
+  p.type = "pressure";
+  p.params.numbers["magnitude"] = 3e6;
+  sc.loads.push_back(p);
+  sc.solver.rotationalInertiaScaling = true;
+  sc.solver.endTime = 4e-4;
+  sc.output.interval = 1e-4;
+  sc.output.historyInterval = 1e-5;
+  sc.output.gauges.push_back({"centre", {0.3, 0.25, 0.0}});
+  expectSerialResults(sc, model, "plate");
+}
+
+TEST(MpiRun, ErodingStripResultsFileIsTheSerialOne) {
+  Material mat = elasticSteel();
+  mat.yieldStress = 3.0e8;
+  mat.failureStrain = 0.04;
+  const ParticleModel model = makePlateModel(41, 9, 0.2, 0.04, 0.002, mat);
+  Scene sc;
+  sc.path = "mpi-run-strip";
+  for (const auto& [set, vx] :
+       {std::pair<std::string, double>{"edge_x0", -5.0}, {"edge_x1", 5.0}}) {
+    BoundarySpec b;
+    b.type = "prescribed_velocity";
+    b.region.set = set;
+    b.velocity = {vx, 0.0, 0.0};
+    sc.boundaries.push_back(b);
+  }
+  sc.solver.rotationalInertiaScaling = true;
+  sc.solver.endTime = 1.2e-3;
+  sc.output.interval = 3e-4;
+  sc.output.historyInterval = 2e-5;
+  expectSerialResults(sc, model, "strip");
+}
+
+TEST(MpiRun, QuasiStaticAndCheckpointsAreRefusedOverSeveralRanks) {
+  const Communicator c = Communicator::world();
+  if (c.size() == 1) GTEST_SKIP() << "one rank: nothing is refused";
+  const ParticleModel model = makePlateModel(7, 7, 0.3, 0.3, 0.004, elasticSteel());
+  Scene sc;
+  sc.path = "mpi-refused";
+  sc.solver.analysis = "quasi_static";
+  RunOptions o;
+  o.quiet = true;
+  EXPECT_THROW(runAnalysis(sc, model, o, c), Error);
+  sc.solver.analysis = "dynamic";
+  sc.solver.endTime = 1e-4;
+  o.checkpointPath = "unused-checkpoint.h5";
+  EXPECT_THROW(runAnalysis(sc, model, o, c), Error);
 }
 
 }  // namespace

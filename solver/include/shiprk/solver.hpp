@@ -49,4 +49,25 @@ void checkRestart(const Scene& scene, const std::string& checkpointPath);
 /// RunInfo::signal set and status "stopped: ...", and writes no results file.
 RunInfo runAnalysis(const Scene& scene, const ParticleModel& model, const RunOptions& options);
 
+// --- distributed runs (docs/parallel.md) -----------------------------------------------------
+/// MPI for its lifetime in a build with SHIPRK_MPI (MPI_Init_thread, MPI_Finalize); nothing in
+/// other builds. Under mpirun, runAnalysis then distributes an explicit analysis over the ranks.
+class MpiSession {
+ public:
+  MpiSession(int* argc, char*** argv);
+  ~MpiSession();
+  MpiSession(const MpiSession&) = delete;
+  MpiSession& operator=(const MpiSession&) = delete;
+
+ private:
+  bool finalize_ = false;
+};
+/// This process's rank and the number of ranks (0 and 1 without MPI or outside mpirun).
+int mpiRank();
+int mpiSize();
+/// Waits for every rank (nothing with one).
+void mpiBarrier();
+/// Ends every rank with `code` (MPI_Abort; with one rank std::exit).
+[[noreturn]] void mpiAbort(int code);
+
 }  // namespace shiprk

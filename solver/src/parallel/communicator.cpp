@@ -2,12 +2,15 @@
 #include "parallel/communicator.hpp"
 
 #include <algorithm>
+#include <cstdlib>
 #include <stdexcept>
 #include <string>
 
 #ifdef SHIPRK_HAVE_MPI
 #include <mpi.h>
 #endif
+
+#include "shiprk/solver.hpp"
 
 namespace shiprk::parallel {
 
@@ -167,3 +170,34 @@ void Communicator::exchange(const std::vector<int>& peers,
 }
 
 }  // namespace shiprk::parallel
+
+namespace shiprk {
+
+#ifdef SHIPRK_HAVE_MPI
+MpiSession::MpiSession(int* argc, char*** argv) {
+  int initialised = 0;
+  MPI_Initialized(&initialised);
+  if (initialised) return;
+  int provided = 0;
+  if (MPI_Init_thread(argc, argv, MPI_THREAD_FUNNELED, &provided) == MPI_SUCCESS) finalize_ = true;
+}
+MpiSession::~MpiSession() {
+  int finalised = 0;
+  MPI_Finalized(&finalised);
+  if (finalize_ && !finalised) MPI_Finalize();
+}
+void mpiAbort(int code) {
+  if (mpiSize() > 1) MPI_Abort(MPI_COMM_WORLD, code);
+  std::exit(code);
+}
+#else
+MpiSession::MpiSession(int*, char***) {}
+MpiSession::~MpiSession() {}
+void mpiAbort(int code) { std::exit(code); }
+#endif
+
+int mpiRank() { return parallel::Communicator::world().rank(); }
+int mpiSize() { return parallel::Communicator::world().size(); }
+void mpiBarrier() { parallel::Communicator::world().barrier(); }
+
+}  // namespace shiprk

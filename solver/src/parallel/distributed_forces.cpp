@@ -69,6 +69,27 @@ DistributedForces::DistributedForces(const Communicator& comm, ShellForces& forc
 
 DistributedForces::~DistributedForces() { forces_.setPointRange(0, own_.pointStart.back()); }
 
+void gatherPointStates(const Communicator& comm, const Ownership& own, ShellState& state) {
+  const std::size_t r = static_cast<std::size_t>(comm.rank());
+  const std::size_t s0 = own.pointStart[r], s1 = own.pointStart[r + 1], ns = own.pointStart.back();
+  // The material points of stress point s are s·nz … s·nz + nz − 1, contiguous.
+  const std::size_t perPoint = ns > 0 ? state.material.size() / ns : 0;
+  const std::size_t stride = static_cast<std::size_t>(state.material.stride()) * perPoint;
+  if (stride > 0) {
+    const double* m = state.material.point(0);
+    const std::vector<double> mine(m + s0 * stride, m + s1 * stride);
+    const std::vector<double> all = comm.allGather(mine);
+    std::copy(all.begin(), all.end(), state.material.point(0));
+  }
+  if (ns > 0 && state.hourglass.size() % ns == 0 && !state.hourglass.empty()) {
+    const std::size_t h = state.hourglass.size() / ns;
+    const std::vector<double> mine(state.hourglass.begin() + static_cast<std::ptrdiff_t>(s0 * h),
+                                   state.hourglass.begin() + static_cast<std::ptrdiff_t>(s1 * h));
+    const std::vector<double> all = comm.allGather(mine);
+    std::copy(all.begin(), all.end(), state.hourglass.begin());
+  }
+}
+
 std::size_t DistributedForces::sentSlots() const {
   std::size_t n = 0;
   for (const auto& s : sendSlots_) n += s.size();

@@ -21,6 +21,10 @@
 
 namespace shiprk::parallel {
 
+/// Every rank's own stress points' states (material, hourglass resultants) to every rank, so
+/// that the output can read all points. Collective; contiguous ranges gather in order.
+void gatherPointStates(const Communicator& comm, const Ownership& own, ShellState& state);
+
 class DistributedForces : public InternalForces {
  public:
   /// `forces` evaluates the points of `own` this rank owns from now on (until destroyed: then
