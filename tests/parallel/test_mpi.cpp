@@ -302,6 +302,31 @@ TEST(MpiStep, ErodingStripPulledByPrescribedVelocitiesIsTheSerialBits) {
   expectSerialBits(sc, model, 1200, own, "eroding strip");
 }
 
+/// Erosion under a pressure load: the loads skip torn cells, wherever the cell's owner is.
+TEST(MpiStep, PlateTearingUnderPressureIsTheSerialBits) {
+  const Communicator c = Communicator::world();
+  Material m = elasticSteel();
+  m.yieldStress = 2.0e8;
+  m.failureStrain = 0.02;
+  const ParticleModel model = makePlateModel(13, 13, 0.3, 0.3, 0.002, m, 0.2, 3);
+  Scene sc;
+  sc.path = "mpi-tearing-plate";
+  BoundarySpec b;
+  b.type = "clamped";
+  b.region.set = "edges";
+  sc.boundaries.push_back(b);
+  LoadSpec p;
+  p.type = "pressure";
+  p.params.numbers["magnitude"] = 4e6;
+  sc.loads.push_back(p);
+  sc.solver.rotationalInertiaScaling = true;
+  sc.solver.endTime = 1.0;
+  ShellModel shell(sc, model);
+  const Ownership own =
+      partitionModel(model, shell.points, shell.stressTable, sc.solver.thicknessPoints, c.size());
+  expectSerialBits(sc, model, 500, own, "tearing plate under pressure");
+}
+
 // --- runAnalysis over the ranks ---------------------------------------------------------------
 
 /// Every frame and history of two results files, to the bit ("" if equal, else what differs).

@@ -65,6 +65,8 @@ DistributedForces::DistributedForces(const Communicator& comm, ShellForces& forc
   for (int& q : slotPeer_)
     if (q >= 0) q = peerIndex[static_cast<std::size_t>(q)];
   forces_.setPointRange(s0_, s1_);
+  erodedEverywhere_.assign(ns, 0);
+  canFail_ = forces.canFail();
 }
 
 DistributedForces::~DistributedForces() { forces_.setPointRange(0, own_.pointStart.back()); }
@@ -163,6 +165,26 @@ ShellEnergyIncrement DistributedForces::update(ShellState& state, double dt,
     e.hourglassWork += w[3 * s + 2];
   }
   e.internalWork += e.hourglassWork;
+  if (canFail_) {
+    // The points this step eroded, with their (now final) states, to every rank.
+    const std::size_t perPoint =
+        static_cast<std::size_t>(forces_.thicknessPoints() * state.material.stride());
+    std::vector<double> fresh;
+    for (std::size_t s = s0_; s < s1_; ++s)
+      if (!erodedEverywhere_[s] && forces_.isEroded(state, s)) {
+        const double* m = state.material.point(s * forces_.thicknessPoints());
+        fresh.push_back(static_cast<double>(s));
+        fresh.insert(fresh.end(), m, m + perPoint);
+      }
+    const std::vector<double> torn = comm_.allGather(fresh);
+    for (std::size_t k = 0; k + perPoint < torn.size(); k += perPoint + 1) {
+      const std::size_t s = static_cast<std::size_t>(torn[k]);
+      erodedEverywhere_[s] = 1;
+      std::copy(torn.begin() + static_cast<std::ptrdiff_t>(k + 1),
+                torn.begin() + static_cast<std::ptrdiff_t>(k + 1 + perPoint),
+                state.material.point(s * forces_.thicknessPoints()));
+    }
+  }
   return e;
 }
 

@@ -9,7 +9,8 @@
 // evaluates the loads, the constraint projection and the energies over the whole model (the same
 // arithmetic as the serial run, hence the same bits), so the per-step traffic is the gather of
 // the forces (6 per particle) and the works (3 per stress point) besides the slot exchange
-// (6 per boundary slot). What moves to ghost-only exchanges next is in docs/parallel.md.
+// (6 per boundary slot), and the state of each stress point the step eroded. What moves to
+// ghost-only exchanges next is in docs/parallel.md.
 #pragma once
 
 #include <vector>
@@ -54,6 +55,12 @@ class DistributedForces : public InternalForces {
   std::vector<std::size_t> recvCount_;       ///< per receive peer: slots
   /// Per slot of an owned particle computed elsewhere: its receive peer index and position.
   std::vector<int> slotPeer_, slotPos_;
+  /// Stress points known eroded on every rank. The loads skip eroded cells (loads.cpp) and read
+  /// that from the material state, which a rank updates for its own points only: a point that
+  /// erodes sends its state to all (it no longer changes, erosion.hpp), a point that has not
+  /// eroded reads "not eroded" from any earlier state of it.
+  std::vector<char> erodedEverywhere_;
+  bool canFail_ = false;
 };
 
 }  // namespace shiprk::parallel
