@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -664,6 +665,44 @@ void reportSetUp(const ShellModel& shell, const StableStep& st, double undampedC
   for (const auto& w : shell.loads->warnings()) output.progress("WARNING: " + w);
 }
 
+/// The partition of a distributed run, one progress line (rank 0): per rank the owned stress
+/// points and particles, the ghosts and the boundary slots sent per step (smallest–largest),
+/// and the cost imbalance, largest rank's stress-point cost over the mean. Returns the closing
+/// line's part ", cost imbalance X over N ranks". Collective.
+std::string reportPartition(const ShellModel& shell, const parallel::Ownership& own,
+                            const parallel::DistributedForces& forces,
+                            const parallel::Communicator& comm, const RunOutput& output) {
+  const std::size_t r = static_cast<std::size_t>(comm.rank());
+  const std::vector<double> cost = parallel::stressPointCosts(
+      shell.model, shell.points, shell.stressTable, shell.scene.solver.thicknessPoints);
+  double mine = 0.0, total = 0.0;
+  for (std::size_t s = 0; s < cost.size(); ++s) {
+    total += cost[s];
+    if (s >= own.pointStart[r] && s < own.pointStart[r + 1]) mine += cost[s];
+  }
+  const std::vector<std::int64_t> counts = comm.allGather(std::vector<std::int64_t>{
+      static_cast<std::int64_t>(own.pointStart[r + 1] - own.pointStart[r]),
+      static_cast<std::int64_t>(own.particleStart[r + 1] - own.particleStart[r]),
+      static_cast<std::int64_t>(
+          parallel::ghostParticles(own, comm.rank(), shell.stressTable, shell.particleTable)
+              .size()),
+      static_cast<std::int64_t>(forces.sentSlots())});
+  const double worst = comm.max(mine);
+  const double ratio = total > 0.0 ? worst / (total / comm.size()) : 1.0;
+  auto range = [&](int k) {
+    std::int64_t lo = counts[static_cast<std::size_t>(k)], hi = lo;
+    for (std::size_t q = static_cast<std::size_t>(k); q < counts.size(); q += 4)
+      lo = std::min(lo, counts[q]), hi = std::max(hi, counts[q]);
+    return std::to_string(lo) + "–" + std::to_string(hi);
+  };
+  output.progress("distributed over " + std::to_string(comm.size()) +
+                  " ranks (docs/parallel.md): per rank " + range(0) + " stress points, " +
+                  range(1) + " particles, " + range(2) + " ghosts, " + range(3) +
+                  " boundary slots sent per step; cost imbalance " + num(ratio) +
+                  " (largest / mean)");
+  return ", cost imbalance " + num(ratio) + " over " + std::to_string(comm.size()) + " ranks";
+}
+
 /// The explicit dynamics: the central difference with its hooks (energy watch, output,
 /// checkpoints, progress), from t = 0 or from the checkpoint; then the results file.
 void runExplicit(ShellModel& shell, ShellState& state, const StableStep& st, const StepPlan& plan,
@@ -685,6 +724,8 @@ void runExplicit(ShellModel& shell, ShellState& state, const StableStep& st, con
   auto syncPoints = [&](ShellState& s) {
     if (distributed) parallel::gatherPointStates(comm, own, s);
   };
+  std::string imbalance;  // for the closing line
+  if (distributed) imbalance = reportPartition(shell, own, *distributed, comm, output);
   CentralDifference stepper(shell, plan.dt, distributed.get());
   // Everything the loop carries from step to step is in state, the stepper's external forces,
   // loop and output: exactly what a checkpoint holds (checkpoint.hpp).
@@ -747,7 +788,7 @@ void runExplicit(ShellModel& shell, ShellState& state, const StableStep& st, con
   const std::string eroded = progress.erodedNote(state);
   output.progress("done: " + std::to_string(nsteps) + " steps in " + clockText(info.wallSeconds) +
                   ", energy imbalance " + num(100.0 * info.energyImbalance) + "%" +
-                  (eroded.empty() ? "" : ", " + eroded));
+                  (eroded.empty() ? "" : ", " + eroded) + imbalance);
 }
 
 }  // namespace
