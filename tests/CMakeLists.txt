@@ -29,6 +29,41 @@ if(TARGET test_common)
 endif()
 shiprk_test_suite(test_mesher mesher unit 300 shiprk_mesher gmsh::gmsh ${VTK_LIBRARIES})
 shiprk_test_suite(test_solver solver unit 300 shiprk_solver CGAL::CGAL OpenMP::OpenMP_CXX)
+# The MPI pieces (solver/src/parallel) under mpirun at 1-4 ranks: ctest label mpi, built only
+# with SHIPRK_MPI=ON (docs/parallel.md). --oversubscribe: more ranks than cores (CI has 2).
+if(SHIPRK_MPI)
+  add_executable(test_mpi parallel/test_mpi.cpp parallel/mpi_main.cpp)
+  target_link_libraries(test_mpi PRIVATE shiprk_solver MPI::MPI_CXX OpenMP::OpenMP_CXX
+                        shiprk_warnings GTest::gtest)
+  target_include_directories(test_mpi PRIVATE ${PROJECT_SOURCE_DIR}/solver/src
+                             ${PROJECT_SOURCE_DIR}/tests)
+  foreach(np 1 2 3 4)
+    add_test(NAME Mpi.Pieces.np${np}
+             COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} ${np} --oversubscribe
+                     --allow-run-as-root ${MPIEXEC_PREFLAGS} $<TARGET_FILE:test_mpi>
+                     ${MPIEXEC_POSTFLAGS})
+    set_tests_properties(Mpi.Pieces.np${np} PROPERTIES LABELS mpi TIMEOUT 300
+                         ENVIRONMENT "OMP_NUM_THREADS=1")
+  endforeach()
+  # 2 ranks x 2 OpenMP threads each; passive waiting: spinning threads of two ranks on two
+  # cores take minutes instead of seconds.
+  add_test(NAME Mpi.Pieces.np2.threads2
+           COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} 2 --oversubscribe
+                   --allow-run-as-root --bind-to none ${MPIEXEC_PREFLAGS} $<TARGET_FILE:test_mpi>
+                   ${MPIEXEC_POSTFLAGS})
+  set_tests_properties(Mpi.Pieces.np2.threads2 PROPERTIES LABELS mpi TIMEOUT 300
+                       ENVIRONMENT "OMP_NUM_THREADS=2;OMP_WAIT_POLICY=PASSIVE")
+  # The command: mpirun -np 2, 3, 4 shiprk run of the CLI plate against the serial run (h5py).
+  find_program(SHIPRK_MPI_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH)
+  if(SHIPRK_MPI_PYTHON3 AND TARGET shiprk)
+    add_test(NAME Mpi.Run.CliPlateResultsAreTheSerialBits
+             COMMAND ${SHIPRK_MPI_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/parallel/mpirun_cli.py
+                     $<TARGET_FILE:shiprk> ${MPIEXEC_EXECUTABLE}
+                     ${CMAKE_CURRENT_SOURCE_DIR}/scenes/cli_small_plate.yaml 2 3 4)
+    set_tests_properties(Mpi.Run.CliPlateResultsAreTheSerialBits PROPERTIES LABELS mpi
+                         TIMEOUT 300)
+  endif()
+endif()
 shiprk_test_suite(test_post post unit 300 shiprk_post ${VTK_LIBRARIES} HDF5::HDF5)
 shiprk_test_suite(test_validation validation validation 1800 shiprk_mesher shiprk_solver
                   shiprk_post OpenMP::OpenMP_CXX)

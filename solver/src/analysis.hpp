@@ -23,6 +23,17 @@
 
 namespace shiprk {
 
+namespace parallel {
+class Communicator;
+}
+
+/// runAnalysis on the ranks of `comm` (the public one passes Communicator::world(): serial
+/// unless the process runs under mpirun with SHIPRK_MPI). With more than one rank the explicit
+/// analysis is distributed (docs/parallel.md): rank 0 writes the results and the progress, the
+/// others are quiet; quasi-static and linear static analyses and checkpoints are refused there.
+RunInfo runAnalysis(const Scene& scene, const ParticleModel& model, const RunOptions& options,
+                    const parallel::Communicator& comm);
+
 /// Everything built once before the time loop. Not copyable or movable: loads hold references.
 struct ShellModel {
   ShellModel(const Scene& scene, const ParticleModel& model);
@@ -55,6 +66,12 @@ struct Energies {
   double kinetic = 0.0, internal = 0.0, plastic = 0.0, external = 0.0, initialKinetic = 0.0;
   double hourglass = 0.0;          ///< the hourglass control's work, part of `internal`
   double rotationalKinetic = 0.0;  ///< the fibers' part of `kinetic` (inertia as scaled)
+  /// Adds a stress update's increments to internal, plastic and hourglass.
+  void add(const ShellEnergyIncrement& de) {
+    internal += de.internalWork;
+    plastic += de.plasticWork;
+    hourglass += de.hourglassWork;
+  }
   /// KE + IE − KE0 − W_ext (zero for an exact integrator).
   double error() const { return kinetic + internal - initialKinetic - external; }
 };
@@ -70,8 +87,26 @@ double remainingSeconds(double done, double doneAtStart, double stepSeconds);
 /// than 10% of it (the usual rule of thumb, there against the internal energy); empty otherwise.
 std::string hourglassEnergyWarning(const Energies& e, double time);
 
+/// The terms of kineticEnergy's sum for particle i: out[0] = ½(m |v̄|² + J |ω̄|²), out[1] =
+/// ½ J |ω̄|², v̄ = (v_a + v_b)/2, ω̄ = (ω_a + ω_b)/2. Shared with the distributed sum.
+inline void kineticEnergyTerms(const LumpedMass& mass, const std::vector<double>& va,
+                               const std::vector<double>& wa, const std::vector<double>& vb,
+                               const std::vector<double>& wb, std::size_t i, double* out) {
+  double t = 0.0, r = 0.0;
+  for (int d = 0; d < 3; ++d) {
+    const double v = 0.5 * (va[3 * i + d] + vb[3 * i + d]);
+    const double w = 0.5 * (wa[3 * i + d] + wb[3 * i + d]);
+    t += v * v;
+    r += w * w;
+  }
+  out[0] = 0.5 * (mass.mass[i] * t + mass.inertia[i] * r);
+  out[1] = 0.5 * mass.inertia[i] * r;
+}
+
 /// Kinetic energy of the full-step velocities (v_a + v_b)/2 from two half steps; `rotational`,
-/// when given, receives the part of the angular velocities.
+/// when given, receives the part of the angular velocities. Summed over the fixed grid
+/// ChunkGrid::evenSplit(n, kKineticEnergyChunks) (parallel/chunked_sum.hpp): the same bits for
+/// any thread count and, summed by ChunkedSum, for any rank count.
 double kineticEnergy(const LumpedMass& mass, const std::vector<double>& va,
                      const std::vector<double>& wa, const std::vector<double>& vb,
                      const std::vector<double>& wb, double* rotational = nullptr);

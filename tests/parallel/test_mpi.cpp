@@ -1,0 +1,463 @@
+// The distributed pieces under mpirun (ctest -L mpi, 1–4 ranks; SHIPRK_MPI=ON): the
+// communicator, the chunked sums against the serial sums to the bit (contiguous ownership by
+// cost and a deliberately bad random one), the solver's kinetic energy summed across ranks, and
+// the ghost exchange of a partitioned plate. Every rank builds the same data from fixed seeds,
+// so each can check the global answer itself.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <filesystem>
+#include <memory>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "analysis.hpp"
+#include "parallel/chunked_sum.hpp"
+#include "parallel/communicator.hpp"
+#include "parallel/distributed_forces.hpp"
+#include "parallel/partition.hpp"
+#include "shiprk/error.hpp"
+#include "shiprk/results.hpp"
+#include "solver/test_helpers.hpp"
+#include "stepper.hpp"
+#include "time_step.hpp"
+
+namespace shiprk {
+namespace {
+
+using namespace parallel;
+
+TEST(Mpi, CommunicatorIsTheWorld) {
+  const Communicator c = Communicator::world();
+  EXPECT_TRUE(haveMpi());
+  ASSERT_GE(c.size(), 1);
+  EXPECT_LT(c.rank(), c.size());
+  // allGather: rank r sends r + 1 values r·10 + k, concatenated in rank order.
+  std::vector<double> mine;
+  for (int k = 0; k <= c.rank(); ++k) mine.push_back(c.rank() * 10.0 + k);
+  const std::vector<double> all = c.allGather(mine);
+  std::size_t at = 0;
+  for (int r = 0; r < c.size(); ++r)
+    for (int k = 0; k <= r; ++k) EXPECT_EQ(all[at++], r * 10.0 + k);
+  EXPECT_EQ(at, all.size());
+  EXPECT_EQ(c.max(static_cast<double>(c.rank())), c.size() - 1.0);
+  EXPECT_EQ(c.min(static_cast<double>(c.rank())), 0.0);
+  EXPECT_EQ(c.sum(c.rank() + 1), static_cast<std::int64_t>(c.size()) * (c.size() + 1) / 2);
+  // A ring exchange.
+  const int next = (c.rank() + 1) % c.size(), prev = (c.rank() + c.size() - 1) % c.size();
+  std::vector<std::vector<double>> recv(1, std::vector<double>(3));
+  c.exchange({next}, {{1.0 * c.rank(), 2.0, 3.0}}, {prev}, recv, 11);
+  EXPECT_EQ(recv[0][0], 1.0 * prev);
+}
+
+/// Values of twelve decades: any other order of the additions changes the bits.
+std::vector<double> wideValues(std::size_t n, unsigned seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::vector<double> v(n);
+  for (double& x : v) x = std::pow(10.0, 6.0 * u(rng)) * u(rng);
+  return v;
+}
+
+/// A random ownership of [0, n) over `ranks`: intervals of random lengths dealt to random
+/// ranks (a rank may get none, or many, not adjacent).
+IndexOwnership randomOwnership(std::size_t n, int ranks, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_int_distribution<std::size_t> len(1, 700);
+  std::uniform_int_distribution<int> who(0, ranks - 1);
+  std::vector<std::vector<Interval>> per(static_cast<std::size_t>(ranks));
+  for (std::size_t at = 0; at < n;) {
+    const std::size_t e = std::min(n, at + len(rng));
+    per[static_cast<std::size_t>(who(rng))].push_back({at, e});
+    at = e;
+  }
+  return IndexOwnership(std::move(per));
+}
+
+double serialSum(const ChunkGrid& grid, const std::vector<double>& v) {
+  std::vector<double> partial(grid.chunks());
+  chunkPartials(
+      grid, 1, [&](std::size_t i, double* out) { out[0] = v[i]; }, partial.data());
+  double s = 0.0;
+  addInChunkOrder(grid.chunks(), 1, partial.data(), &s);
+  return s;
+}
+
+TEST(Mpi, ChunkedSumsAreTheSerialBitsForAnyOwnership) {
+  const Communicator c = Communicator::world();
+  const std::size_t n = 20011;
+  const std::vector<double> v = wideValues(n, 5);
+  std::vector<double> cost(n);
+  for (std::size_t i = 0; i < n; ++i) cost[i] = 1.0 + (i % 17);
+  const IndexOwnership byCost = IndexOwnership::contiguous(partitionByCost(cost, c.size()));
+  const IndexOwnership bad = randomOwnership(n, c.size(), 17);
+  for (const ChunkGrid& grid :
+       {ChunkGrid::fixedSize(n, kLanczosChunk), ChunkGrid::evenSplit(n, kKineticEnergyChunks),
+        ChunkGrid::fixedSize(n, 7), ChunkGrid::evenSplit(n, 3)}) {
+    const double serial = serialSum(grid, v);
+    for (const IndexOwnership* own : {&byCost, &bad}) {
+      const ChunkedSum sum(c, grid, *own, 1);
+      const double s = sum.sum([&](std::size_t i, double* out) {
+        EXPECT_EQ(own->owner(i), c.rank());  // only own indices are asked for
+        out[0] = v[i];
+      })[0];
+      EXPECT_EQ(s, serial) << grid.chunks() << " chunks, " << sum.cutChunks() << " cut";
+      EXPECT_EQ(c.max(s), c.min(s));  // every rank has the same bits
+    }
+  }
+  // The plain left-to-right sum is other bits: the order matters on these values.
+  double plain = 0.0;
+  for (const double x : v) plain += x;
+  if (c.rank() == 0)
+    std::printf("%d ranks: chunked %.17g, left to right %.17g\n", c.size(),
+                serialSum(ChunkGrid::fixedSize(n, kLanczosChunk), v), plain);
+}
+
+TEST(Mpi, KineticEnergyAcrossRanksIsTheSolversBits) {
+  const Communicator c = Communicator::world();
+  const ParticleModel model = makePlateModel(31, 19, 1.5, 0.9, 0.01, elasticSteel(), 0.2, 4);
+  const StressPoints points = makeStressPoints(model);
+  const ShapeFunctionTable table = stressPointShapeFunctions(model, points, 2.0);
+  const LumpedMass mass = lumpedMass(model, points, table);
+  const std::size_t n = model.numParticles();
+  const std::vector<double> va = wideValues(3 * n, 1), vb = wideValues(3 * n, 2),
+                            wa = wideValues(3 * n, 3), wb = wideValues(3 * n, 4);
+  double rot = 0.0;
+  const double ke = kineticEnergy(mass, va, wa, vb, wb, &rot);
+  const Ownership own = partitionModel(model, points, table, 3, c.size());
+  const ChunkedSum sum(c, ChunkGrid::evenSplit(n, kKineticEnergyChunks),
+                       IndexOwnership::contiguous(own.particleStart), 2);
+  const std::vector<double> s = sum.sum(
+      [&](std::size_t i, double* out) { kineticEnergyTerms(mass, va, wa, vb, wb, i, out); });
+  EXPECT_EQ(s[0], ke);
+  EXPECT_EQ(s[1], rot);
+}
+
+// Positions of the owned particles out to the ghosts (the per-step exchange's first half):
+// every ghost gets its owner's value, for the partition of a plate at this rank count.
+TEST(Mpi, GhostExchangeOfAPartitionedPlate) {
+  const Communicator c = Communicator::world();
+  const ParticleModel model = makePlateModel(25, 21, 1.2, 1.0, 0.01, elasticSteel(), 0.2, 8);
+  const StressPoints points = makeStressPoints(model);
+  const ShapeFunctionTable stress = stressPointShapeFunctions(model, points, 2.0);
+  const ShapeFunctionTable particle = particleShapeFunctions(model, 2.0);
+  const Ownership own = partitionModel(model, points, stress, 3, c.size());
+  const Halo h = buildHalo(own, c.rank(), stress, particle);
+  auto value = [](int p, int d) { return 1.5 * p + 0.25 * d; };
+  std::vector<std::vector<double>> send(h.peers.size()), recv(h.peers.size());
+  for (std::size_t k = 0; k < h.peers.size(); ++k) {
+    for (const int p : h.sendTo[k]) {
+      EXPECT_EQ(own.particleOwner(static_cast<std::size_t>(p)), c.rank());
+      for (int d = 0; d < 3; ++d) send[k].push_back(value(p, d));
+    }
+    recv[k].resize(3 * h.recvFrom[k].size());
+  }
+  c.exchange(h.peers, send, recv, 21);
+  std::size_t got = 0;
+  for (std::size_t k = 0; k < h.peers.size(); ++k)
+    for (std::size_t j = 0; j < h.recvFrom[k].size(); ++j, ++got)
+      for (int d = 0; d < 3; ++d) EXPECT_EQ(recv[k][3 * j + d], value(h.recvFrom[k][j], d));
+  EXPECT_EQ(got, h.ghosts.size());
+  const std::int64_t owned =
+      static_cast<std::int64_t>(own.particleStart[c.rank() + 1] - own.particleStart[c.rank()]);
+  EXPECT_EQ(c.sum(owned), static_cast<std::int64_t>(model.numParticles()));
+  std::printf("rank %d of %d: %zu stress points, %lld particles, %zu ghosts, %zu peers\n", c.rank(),
+              c.size(), own.pointStart[c.rank() + 1] - own.pointStart[c.rank()],
+              static_cast<long long>(owned), h.ghosts.size(), h.peers.size());
+  if (c.size() == 1) {
+    EXPECT_TRUE(h.ghosts.empty());
+  }
+}
+
+// --- the distributed explicit step ----------------------------------------------------------
+
+struct Stepped {
+  ShellState state;
+  Energies energies;
+  std::size_t eroded = 0;  ///< eroded stress points among those checked
+};
+
+/// `steps` explicit steps of the scene at 0.9 of the stable step, as runAnalysis sets them up;
+/// with `own`, the internal forces distributed over the communicator's ranks. `eroded` counts
+/// the points of [s0, s1).
+Stepped stepScene(const Scene& sc, const ParticleModel& model, long steps, const Ownership* own,
+                  const Communicator& comm, std::size_t s0, std::size_t s1) {
+  ShellModel shell(sc, model);
+  const StableStep st = estimateStableStep(*shell.forces, shell.mass, model, shell.points,
+                                           stableStepPolicy(sc.solver, false));
+  scaleRotationalInertia(shell.mass, st.inertiaScale);
+  shell.buildConstraints();
+  Stepped out;
+  out.state.initialise(model, shell.points.size(), sc.solver.thicknessPoints);
+  std::unique_ptr<DistributedForces> distributed;
+  if (own)
+    distributed = std::make_unique<DistributedForces>(comm, *shell.forces, shell.stressTable, *own);
+  CentralDifference stepper(shell, 0.9 * st.critical, distributed.get());
+  stepper.start(out.state, out.energies);
+  stepper.halfStep(out.state);
+  runSteps(stepper, out.state, out.energies, 1, steps, {});
+  for (std::size_t s = s0; s < s1; ++s) out.eroded += shell.forces->isEroded(out.state, s);
+  return out;
+}
+
+bool sameBits(const std::vector<double>& a, const std::vector<double>& b) {
+  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
+}
+
+/// The distributed run against the serial one (each rank runs both): every particle's state,
+/// the energies, and the material state of the rank's own stress points, to the bit.
+void expectSerialBits(const Scene& sc, const ParticleModel& model, long steps, const Ownership& own,
+                      const char* what) {
+  const Communicator c = Communicator::world();
+  const std::size_t r = static_cast<std::size_t>(c.rank());
+  const std::size_t s0 = own.pointStart[r], s1 = own.pointStart[r + 1];
+  const Stepped serial = stepScene(sc, model, steps, nullptr, c, s0, s1);
+  const Stepped dist = stepScene(sc, model, steps, &own, c, s0, s1);
+  EXPECT_TRUE(sameBits(dist.state.x, serial.state.x)) << what;
+  EXPECT_TRUE(sameBits(dist.state.v, serial.state.v)) << what;
+  EXPECT_TRUE(sameBits(dist.state.omega, serial.state.omega)) << what;
+  EXPECT_TRUE(sameBits(dist.state.fiber, serial.state.fiber)) << what;
+  EXPECT_EQ(dist.energies.kinetic, serial.energies.kinetic) << what;
+  EXPECT_EQ(dist.energies.internal, serial.energies.internal) << what;
+  EXPECT_EQ(dist.energies.plastic, serial.energies.plastic) << what;
+  EXPECT_EQ(dist.energies.external, serial.energies.external) << what;
+  EXPECT_EQ(dist.energies.hourglass, serial.energies.hourglass) << what;
+  const int nz = sc.solver.thicknessPoints, stride = serial.state.material.stride();
+  std::size_t differ = 0;
+  for (std::size_t s = s0; s < s1; ++s)
+    differ += std::memcmp(dist.state.material.point(s * nz), serial.state.material.point(s * nz),
+                          sizeof(double) * static_cast<std::size_t>(nz * stride)) != 0;
+  EXPECT_EQ(differ, 0u) << what;
+  EXPECT_EQ(dist.eroded, serial.eroded) << what;
+  const std::int64_t eroded = c.sum(static_cast<std::int64_t>(dist.eroded));
+  if (c.rank() == 0)
+    std::printf("%s, %d ranks: %ld steps, KE %.6e J, plastic %.6e J, %lld points eroded\n", what,
+                c.size(), steps, dist.energies.kinetic, dist.energies.plastic,
+                static_cast<long long>(eroded));
+}
+
+/// A jittered plastic plate, simply supported, under a follower pressure that yields it.
+TEST(MpiStep, PlasticPlateWithFollowerPressureIsTheSerialBits) {
+  const Communicator c = Communicator::world();
+  Material m = elasticSteel();
+  m.yieldStress = 2.5e8;
+  const ParticleModel model = makePlateModel(15, 13, 0.6, 0.5, 0.004, m, 0.25, 7);
+  Scene sc;
+  sc.path = "mpi-plate";
+  BoundarySpec b;
+  b.type = "simply_supported";
+  b.region.set = "edges";
+  sc.boundaries.push_back(b);
+  LoadSpec p;
+  p.type = "pressure";
+  p.params.numbers["magnitude"] = 3e6;
+  p.params.numbers["follower"] = 1.0;
+  sc.loads.push_back(p);
+  sc.solver.rotationalInertiaScaling = true;
+  sc.solver.endTime = 1.0;
+  ShellModel shell(sc, model);
+  const Ownership own =
+      partitionModel(model, shell.points, shell.stressTable, sc.solver.thicknessPoints, c.size());
+  expectSerialBits(sc, model, 400, own, "plastic plate, ownership by cost");
+  // A deliberately bad partition: random cuts of both ranges (the same on every rank).
+  std::mt19937 rng(29);
+  Ownership bad;
+  for (const std::size_t total : {shell.points.size(), model.numParticles()}) {
+    std::uniform_int_distribution<std::size_t> cut(0, total);
+    std::vector<std::size_t> start{0, total};
+    for (int k = 1; k < c.size(); ++k) start.push_back(cut(rng));
+    std::sort(start.begin(), start.end());
+    (total == shell.points.size() ? bad.pointStart : bad.particleStart) = start;
+  }
+  expectSerialBits(sc, model, 150, bad, "plastic plate, random cuts");
+}
+
+/// The pulled strip of Erosion.PulledStripTearsAndStopsCarryingLoad, shorter: prescribed
+/// velocities on both ends, a failure strain reached in the middle, the tear across the ranks'
+/// cuts (rows of the grid).
+TEST(MpiStep, ErodingStripPulledByPrescribedVelocitiesIsTheSerialBits) {
+  const Communicator c = Communicator::world();
+  Material mat = elasticSteel();
+  mat.yieldStress = 3.0e8;
+  mat.failureStrain = 0.04;
+  const ParticleModel model = makePlateModel(41, 9, 0.2, 0.04, 0.002, mat);
+  Scene sc;
+  sc.path = "mpi-strip";
+  for (const auto& [set, vx] :
+       {std::pair<std::string, double>{"edge_x0", -5.0}, {"edge_x1", 5.0}}) {
+    BoundarySpec b;
+    b.type = "prescribed_velocity";
+    b.region.set = set;
+    b.velocity = {vx, 0.0, 0.0};
+    sc.boundaries.push_back(b);
+  }
+  sc.solver.rotationalInertiaScaling = true;
+  sc.solver.endTime = 1.0;
+  ShellModel shell(sc, model);
+  const Ownership own =
+      partitionModel(model, shell.points, shell.stressTable, sc.solver.thicknessPoints, c.size());
+  expectSerialBits(sc, model, 1200, own, "eroding strip");
+}
+
+/// Erosion under a pressure load: the loads skip torn cells, wherever the cell's owner is.
+TEST(MpiStep, PlateTearingUnderPressureIsTheSerialBits) {
+  const Communicator c = Communicator::world();
+  Material m = elasticSteel();
+  m.yieldStress = 2.0e8;
+  m.failureStrain = 0.02;
+  const ParticleModel model = makePlateModel(13, 13, 0.3, 0.3, 0.002, m, 0.2, 3);
+  Scene sc;
+  sc.path = "mpi-tearing-plate";
+  BoundarySpec b;
+  b.type = "clamped";
+  b.region.set = "edges";
+  sc.boundaries.push_back(b);
+  LoadSpec p;
+  p.type = "pressure";
+  p.params.numbers["magnitude"] = 4e6;
+  sc.loads.push_back(p);
+  sc.solver.rotationalInertiaScaling = true;
+  sc.solver.endTime = 1.0;
+  ShellModel shell(sc, model);
+  const Ownership own =
+      partitionModel(model, shell.points, shell.stressTable, sc.solver.thicknessPoints, c.size());
+  expectSerialBits(sc, model, 500, own, "tearing plate under pressure");
+}
+
+// --- runAnalysis over the ranks ---------------------------------------------------------------
+
+/// Every frame and history of two results files, to the bit ("" if equal, else what differs).
+std::string resultsDifference(const std::string& a, const std::string& b) {
+  ResultsReader ra(a), rb(b);
+  if (ra.numFrames() != rb.numFrames()) return "frame counts";
+  for (std::size_t k = 0; k < ra.numFrames(); ++k) {
+    const Frame fa = ra.frame(k), fb = rb.frame(k);
+    const std::string at = " of frame " + std::to_string(k);
+    if (fa.time != fb.time) return "time" + at;
+    if (!sameBits(fa.displacement, fb.displacement)) return "displacement" + at;
+    if (!sameBits(fa.velocity, fb.velocity)) return "velocity" + at;
+    if (!sameBits(fa.fiber, fb.fiber)) return "fiber" + at;
+    if (!sameBits(fa.plasticStrainMid, fb.plasticStrainMid)) return "plasticStrainMid" + at;
+    if (!sameBits(fa.plasticStrainMax, fb.plasticStrainMax)) return "plasticStrainMax" + at;
+    if (!sameBits(fa.misesMid, fb.misesMid)) return "misesMid" + at;
+    if (!sameBits(fa.misesMax, fb.misesMax)) return "misesMax" + at;
+    if (!sameBits(fa.thicknessStrain, fb.thicknessStrain)) return "thicknessStrain" + at;
+    if (!sameBits(fa.particlePlasticStrainMax, fb.particlePlasticStrainMax))
+      return "particlePlasticStrainMax" + at;
+  }
+  const History& ha = ra.history();
+  const History& hb = rb.history();
+  const std::pair<const char*, std::pair<const std::vector<double>*, const std::vector<double>*>>
+      series[] = {{"time", {&ha.time, &hb.time}},
+                  {"kinetic", {&ha.kineticEnergy, &hb.kineticEnergy}},
+                  {"internal", {&ha.internalEnergy, &hb.internalEnergy}},
+                  {"plastic", {&ha.plasticDissipation, &hb.plasticDissipation}},
+                  {"external", {&ha.externalWork, &hb.externalWork}},
+                  {"time step", {&ha.timeStep, &hb.timeStep}},
+                  {"hourglass", {&ha.hourglassEnergy, &hb.hourglassEnergy}},
+                  {"rotational", {&ha.rotationalKineticEnergy, &hb.rotationalKineticEnergy}}};
+  for (const auto& [name, v] : series)
+    if (!sameBits(*v.first, *v.second)) return std::string("history ") + name;
+  if (ha.gaugeDisplacement.size() != hb.gaugeDisplacement.size()) return "gauges";
+  for (std::size_t g = 0; g < ha.gaugeDisplacement.size(); ++g)
+    if (!sameBits(ha.gaugeDisplacement[g], hb.gaugeDisplacement[g]) ||
+        !sameBits(ha.gaugeVelocity[g], hb.gaugeVelocity[g]))
+      return "gauge " + ha.gaugeNames[g];
+  return "";
+}
+
+/// runAnalysis of the scene serially on rank 0 (the serial communicator), then over all ranks;
+/// rank 0 compares the two results files.
+void expectSerialResults(const Scene& sc, const ParticleModel& model, const std::string& name) {
+  const Communicator c = Communicator::world();
+  const std::string base = (std::filesystem::temp_directory_path() /
+                            ("shiprk_mpi_" + name + "_np" + std::to_string(c.size())))
+                               .string();
+  RunOptions o;
+  o.quiet = true;
+  RunInfo serial;
+  if (c.rank() == 0) {
+    std::filesystem::remove(base + "_serial.h5");
+    o.resultsPath = base + "_serial.h5";
+    serial = runAnalysis(sc, model, o, Communicator());
+  }
+  c.barrier();
+  if (c.rank() == 0) std::filesystem::remove(base + "_ranks.h5");
+  o.resultsPath = base + "_ranks.h5";
+  const RunInfo ranks = runAnalysis(sc, model, o, c);
+  EXPECT_EQ(ranks.status, "complete");
+  if (c.rank() != 0) return;
+  EXPECT_EQ(ranks.steps, serial.steps);
+  EXPECT_EQ(ranks.energyImbalance, serial.energyImbalance);
+  EXPECT_EQ(resultsDifference(base + "_serial.h5", base + "_ranks.h5"), "") << name;
+  std::printf("%s: %ld steps, results file identical at %d ranks\n", name.c_str(), ranks.steps,
+              c.size());
+  std::filesystem::remove(base + "_serial.h5");
+  std::filesystem::remove(base + "_ranks.h5");
+}
+
+TEST(MpiRun, PlasticPlateResultsFileIsTheSerialOne) {
+  Material m = elasticSteel();
+  m.yieldStress = 2.5e8;
+  const ParticleModel model = makePlateModel(15, 13, 0.6, 0.5, 0.004, m, 0.25, 7);
+  Scene sc;
+  sc.path = "mpi-run-plate";
+  BoundarySpec b;
+  b.type = "simply_supported";
+  b.region.set = "edges";
+  sc.boundaries.push_back(b);
+  LoadSpec p;
+  p.type = "pressure";
+  p.params.numbers["magnitude"] = 3e6;
+  sc.loads.push_back(p);
+  sc.solver.rotationalInertiaScaling = true;
+  sc.solver.endTime = 4e-4;
+  sc.output.interval = 1e-4;
+  sc.output.historyInterval = 1e-5;
+  sc.output.gauges.push_back({"centre", {0.3, 0.25, 0.0}});
+  expectSerialResults(sc, model, "plate");
+}
+
+TEST(MpiRun, ErodingStripResultsFileIsTheSerialOne) {
+  Material mat = elasticSteel();
+  mat.yieldStress = 3.0e8;
+  mat.failureStrain = 0.04;
+  const ParticleModel model = makePlateModel(41, 9, 0.2, 0.04, 0.002, mat);
+  Scene sc;
+  sc.path = "mpi-run-strip";
+  for (const auto& [set, vx] :
+       {std::pair<std::string, double>{"edge_x0", -5.0}, {"edge_x1", 5.0}}) {
+    BoundarySpec b;
+    b.type = "prescribed_velocity";
+    b.region.set = set;
+    b.velocity = {vx, 0.0, 0.0};
+    sc.boundaries.push_back(b);
+  }
+  sc.solver.rotationalInertiaScaling = true;
+  sc.solver.endTime = 1.2e-3;
+  sc.output.interval = 3e-4;
+  sc.output.historyInterval = 2e-5;
+  expectSerialResults(sc, model, "strip");
+}
+
+TEST(MpiRun, QuasiStaticAndCheckpointsAreRefusedOverSeveralRanks) {
+  const Communicator c = Communicator::world();
+  if (c.size() == 1) GTEST_SKIP() << "one rank: nothing is refused";
+  const ParticleModel model = makePlateModel(7, 7, 0.3, 0.3, 0.004, elasticSteel());
+  Scene sc;
+  sc.path = "mpi-refused";
+  sc.solver.analysis = "quasi_static";
+  RunOptions o;
+  o.quiet = true;
+  EXPECT_THROW(runAnalysis(sc, model, o, c), Error);
+  sc.solver.analysis = "dynamic";
+  sc.solver.endTime = 1e-4;
+  o.checkpointPath = "unused-checkpoint.h5";
+  EXPECT_THROW(runAnalysis(sc, model, o, c), Error);
+}
+
+}  // namespace
+}  // namespace shiprk
