@@ -1568,20 +1568,33 @@ void Parser::parseOutput(const Entry& section) {
 }
 
 void Parser::parseSolver(const Entry& section) {
-  const MapView m = view(
-      section.value, section.line, "solver",
-      {"analysis", "end_time", "safety_factor", "time_step", "allow_unstable_step",
-       "thickness_points", "support_factor", "rotational_inertia_scaling",
-       "rotational_inertia_margin", "load_steps", "residual_tolerance", "checkpoint_interval",
-       "checkpoint_steps", "hourglass_coefficient", "hourglass_stiffness", "integration_correction",
-       "membrane_hourglass_coefficient", "hourglass_basis", "membrane_hourglass_curvature",
-       "max_iterations", "tangent_update"},
-      "the solver controls");
+  const MapView m = view(section.value, section.line, "solver",
+                         {"analysis",
+                          "end_time",
+                          "safety_factor",
+                          "time_step",
+                          "allow_unstable_step",
+                          "thickness_points",
+                          "support_factor",
+                          "rotational_inertia_scaling",
+                          "rotational_inertia_margin",
+                          "load_steps",
+                          "residual_tolerance",
+                          "checkpoint_interval",
+                          "checkpoint_steps",
+                          "hourglass_coefficient",
+                          "hourglass_stiffness",
+                          "integration_correction",
+                          "membrane_hourglass_coefficient",
+                          "hourglass_basis",
+                          "membrane_hourglass_curvature",
+                          "max_iterations",
+                          "tangent_update"},
+                         "the solver controls");
   SolverControls& s = scene_.solver;
   if (const Entry* e = m.find("analysis")) {
     s.analysis = text(*e, m);
-    const std::vector<std::string> kinds = {"dynamic", "quasi_static", "static",
-                                              "linear_static"};
+    const std::vector<std::string> kinds = {"dynamic", "quasi_static", "static", "linear_static"};
     if (std::find(kinds.begin(), kinds.end(), s.analysis) == kinds.end())
       fail(e->line, "solver.analysis",
            "unknown analysis '" + s.analysis + "', " + didYouMean(s.analysis, kinds) +

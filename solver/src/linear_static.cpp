@@ -120,9 +120,8 @@ Eigen::SparseMatrix<double> assembleLinearStiffness(ShellForces& forces,
   return assembleByProbing(
       c, numParticles,
       [&forces](const std::vector<double>& du, const std::vector<double>& dth,
-                std::vector<double>& f, std::vector<double>& m) {
-        forces.applyStiffness(du, dth, f, m);
-      },
+                std::vector<double>& f,
+                std::vector<double>& m) { forces.applyStiffness(du, dth, f, m); },
       false);
 }
 

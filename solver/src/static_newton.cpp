@@ -32,8 +32,7 @@
 namespace shiprk {
 
 void cayleyVector(const double theta[3], double c[3]) {
-  const double t =
-      std::sqrt(theta[0] * theta[0] + theta[1] * theta[1] + theta[2] * theta[2]);
+  const double t = std::sqrt(theta[0] * theta[0] + theta[1] * theta[1] + theta[2] * theta[2]);
   // 2 tan(t/2)/t = 1 + t²/12 + t⁴/120 + …: the series below 1e-4 rad, exact to round-off there.
   const double s = t > 1e-4 ? 2.0 * std::tan(0.5 * t) / t : 1.0 + t * t / 12.0;
   for (int d = 0; d < 3; ++d) c[d] = s * theta[d];
@@ -177,9 +176,8 @@ bool IncrementResidual::evaluate(const ShellState& base, const Eigen::VectorXd& 
   return r.allFinite();
 }
 
-bool IncrementResidual::tangent(const ShellState& base, const Eigen::VectorXd& delta,
-                                double lambda, const Eigen::VectorXd& r0,
-                                Eigen::SparseMatrix<double>& K) {
+bool IncrementResidual::tangent(const ShellState& base, const Eigen::VectorXd& delta, double lambda,
+                                const Eigen::VectorXd& r0, Eigen::SparseMatrix<double>& K) {
   if (probe_.x.empty()) probe_ = base;
   // Forward-difference steps: 1e-8 of the spacing and 1e-8 rad. Round-off then costs about
   // 1e-8 of the force scale per unit step; the truncation error is the step over the length
@@ -190,7 +188,8 @@ bool IncrementResidual::tangent(const ShellState& base, const Eigen::VectorXd& d
       colouring_, shell_.model.numParticles(),
       [&](const std::vector<double>& du, const std::vector<double>& dth, std::vector<double>& f,
           std::vector<double>& m) {
-        const bool rotation = std::any_of(dth.begin(), dth.end(), [](double v) { return v != 0.0; });
+        const bool rotation =
+            std::any_of(dth.begin(), dth.end(), [](double v) { return v != 0.0; });
         const double h = rotation ? ht : hu;
         const std::size_t n = du.size() / 3;
         for (std::size_t i = 0; i < n; ++i)
@@ -234,7 +233,8 @@ class NewtonSystem {
     Eigen::SparseMatrix<double> G(rows_ + nd_, nd_);
     std::vector<Eigen::Triplet<double>> g;
     for (const auto& t : constraintTrip_)
-      if (t.row() >= static_cast<Eigen::Index>(nd_)) g.emplace_back(t.row() - nd_, t.col(), t.value());
+      if (t.row() >= static_cast<Eigen::Index>(nd_))
+        g.emplace_back(t.row() - nd_, t.col(), t.value());
     G_.resize(rows_, nd_);
     G_.setFromTriplets(g.begin(), g.end());
   }
@@ -351,10 +351,10 @@ class NewtonSystem {
 struct IncrementResult {
   bool converged = false;
   int iterations = 0;
-  double residual = 0.0;       ///< relative, at the end
-  double energyNorm = 0.0;     ///< |δ·r| of the last iteration over that of the first
-  std::string why;             ///< why it did not converge
-  bool keptTangent = false;    ///< some iteration used a tangent of an earlier point
+  double residual = 0.0;     ///< relative, at the end
+  double energyNorm = 0.0;   ///< |δ·r| of the last iteration over that of the first
+  std::string why;           ///< why it did not converge
+  bool keptTangent = false;  ///< some iteration used a tangent of an earlier point
 };
 
 }  // namespace
@@ -506,8 +506,10 @@ void runStaticNewton(ShellModel& shell, ShellState& state, double dt, RunOutput&
           if (!energyAt(a, sa, na)) break;
           alpha = a;
           if (std::abs(sa) <= 0.8 * s0) break;
-          if (sa > 0.0) aLo = a, sLo = sa;
-          else aHi = a, sHi = sa;
+          if (sa > 0.0)
+            aLo = a, sLo = sa;
+          else
+            aHi = a, sHi = sa;
         }
       }
       const double bestAlpha = alpha;
@@ -532,9 +534,12 @@ void runStaticNewton(ShellModel& shell, ShellState& state, double dt, RunOutput&
         Eigen::Index worst = 0;
         rt.cwiseAbs().maxCoeff(&worst);
         const std::size_t p = static_cast<std::size_t>(worst / 6);
-        std::fprintf(stderr, "  largest residual entry %.3g at particle %zu dof %d (%.4g %.4g %.4g), %d memberships\n",
+        std::fprintf(stderr,
+                     "  largest residual entry %.3g at particle %zu dof %d (%.4g %.4g %.4g), %d "
+                     "memberships\n",
                      rt[worst], p, static_cast<int>(worst % 6), shell.model.x[p], shell.model.y[p],
-                     shell.model.z[p], shell.model.memberOffset[p + 1] - shell.model.memberOffset[p]);
+                     shell.model.z[p],
+                     shell.model.memberOffset[p + 1] - shell.model.memberOffset[p]);
       }
       if (rnNew <= tol) {
         res.converged = true;
@@ -549,8 +554,8 @@ void runStaticNewton(ShellModel& shell, ShellState& state, double dt, RunOutput&
       // smaller increment is then cheaper than crawling on).
       history[it % 5] = rnNew;
       if (it >= 5 && rnNew > 0.1 * history[(it + 1) % 5]) {
-        res.why = "the residual does not fall (" + num(history[(it + 1) % 5]) + " → " +
-                  num(rnNew) + " over 4 iterations)";
+        res.why = "the residual does not fall (" + num(history[(it + 1) % 5]) + " → " + num(rnNew) +
+                  " over 4 iterations)";
         return res;
       }
       rn = rnNew;
@@ -598,8 +603,8 @@ void runStaticNewton(ShellModel& shell, ShellState& state, double dt, RunOutput&
     if (!res.converged) {
       if (++cuts > kMaxCuts)
         throw RunError("static: the load increment to factor " + num(target) +
-                       " did not converge after " + std::to_string(kMaxCuts) +
-                       " cuts (increment " + num(step) + "): " + res.why +
+                       " did not converge after " + std::to_string(kMaxCuts) + " cuts (increment " +
+                       num(step) + "): " + res.why +
                        ". The load may be above the collapse load; raise solver.load_steps, or "
                        "use analysis: quasi_static");
       output.progress("static: increment to load factor " + num(target) + " cut (" + res.why +
@@ -637,8 +642,8 @@ void runStaticNewton(ShellModel& shell, ShellState& state, double dt, RunOutput&
       output.progress("load step " + std::to_string(nextOutput) + "/" + std::to_string(loadSteps) +
                       "  factor " + num(lambda) + "  " + std::to_string(res.iterations) +
                       " Newton iterations  residual " + num(res.residual) + "  energy norm " +
-                      num(res.energyNorm) + "  elapsed " + num(wall) + " s, about " +
-                      num(left) + " s left");
+                      num(res.energyNorm) + "  elapsed " + num(wall) + " s, about " + num(left) +
+                      " s left");
       ++nextOutput;
     }
   }

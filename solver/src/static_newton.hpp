@@ -48,8 +48,9 @@ class IncrementResidual {
                 ShellState& trial, Eigen::VectorXd& r, Eigen::VectorXd* fUnit = nullptr,
                 ShellEnergyIncrement* energy = nullptr);
 
-  /// K = −∂r/∂Δ at delta (rotations: spatial corrections, composeIncrement) by forward differences of evaluate() (6 × colours evaluations), with
-  /// every coupled entry kept (a fixed pattern). r0 is evaluate()'s r at delta. False as above.
+  /// K = −∂r/∂Δ at delta (rotations: spatial corrections, composeIncrement) by forward differences
+  /// of evaluate() (6 × colours evaluations), with every coupled entry kept (a fixed pattern). r0
+  /// is evaluate()'s r at delta. False as above.
   bool tangent(const ShellState& base, const Eigen::VectorXd& delta, double lambda,
                const Eigen::VectorXd& r0, Eigen::SparseMatrix<double>& K);
 

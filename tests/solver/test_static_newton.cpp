@@ -56,7 +56,7 @@ TEST(StaticNewton, CayleyVectorGivesTheRotationsChordExactly) {
 
 // The probed tangent at zero increment is the force routine's linear operator (the one linear
 // static assembles), and at a finite increment it predicts the residual's change to second
-// order: r(Δ + εx) − r(Δ) + K εx is O(ε²).
+// order: r(Δ ⊕ εx) − r(Δ) + K εx is O(ε²) (⊕: composeIncrement).
 TEST(StaticNewton, ProbedTangentIsTheDerivativeOfTheIncrementalResidual) {
   const ParticleModel model = curvedPlate();
   const Scene sc = plainScene();
@@ -73,7 +73,8 @@ TEST(StaticNewton, ProbedTangentIsTheDerivativeOfTheIncrementalResidual) {
   Eigen::VectorXd delta = Eigen::VectorXd::Zero(6 * n);
   ASSERT_TRUE(residual.evaluate(base, delta, 0.0, trial, r0));
   ASSERT_TRUE(residual.tangent(base, delta, 0.0, r0, K));
-  const Eigen::SparseMatrix<double> K0 = assembleLinearStiffness(*shell.forces, shell.stressTable, n);
+  const Eigen::SparseMatrix<double> K0 =
+      assembleLinearStiffness(*shell.forces, shell.stressTable, n);
   const Eigen::VectorXd x = randomIncrement(n, 1e-3, 1e-2, 5);
   const double rel0 = (K * x - K0 * x).norm() / (K0 * x).norm();
   std::printf("tangent at 0 against the linear operator: %.3g\n", rel0);
@@ -86,7 +87,9 @@ TEST(StaticNewton, ProbedTangentIsTheDerivativeOfTheIncrementalResidual) {
   double prev = 0.0;
   for (const double eps : {1e-2, 1e-3}) {
     const Eigen::VectorXd step = eps * x;
-    ASSERT_TRUE(residual.evaluate(base, delta + step, 0.0, trial, r1));
+    Eigen::VectorXd moved(6 * n);
+    composeIncrement(delta, x, eps, moved);  // the corrections Newton makes: spatial rotations
+    ASSERT_TRUE(residual.evaluate(base, moved, 0.0, trial, r1));
     const double err = (r1 - r0 + K * step).norm() / (r1 - r0).norm();
     std::printf("ε %.0e: linearisation error %.3g\n", eps, err);
     if (prev > 0.0) {
@@ -95,6 +98,29 @@ TEST(StaticNewton, ProbedTangentIsTheDerivativeOfTheIncrementalResidual) {
     EXPECT_LT(err, 0.05);
     prev = err;
   }
+}
+
+// Composing rotations: R(out) = R(α step) R(delta); a drilling-free rotation of a fiber keeps
+// the fiber's image and has no component along the fiber.
+TEST(StaticNewton, RotationCompositionAndTheMinimalRotation) {
+  Eigen::VectorXd delta = Eigen::VectorXd::Zero(6), step = Eigen::VectorXd::Zero(6), out(6);
+  delta << 0.1, 0, 0, 0.3, -0.2, 0.5;
+  step << 0, 0.2, 0, -0.1, 0.4, 0.2;
+  composeIncrement(delta, step, 0.5, out);
+  EXPECT_DOUBLE_EQ(out[0], 0.1);
+  EXPECT_DOUBLE_EQ(out[1], 0.1);
+  const double y0[3] = {0.0, 0.6, 0.8};
+  double a[3] = {y0[0], y0[1], y0[2]}, b[3] = {y0[0], y0[1], y0[2]};
+  rotateFiber(&delta[3], a);
+  const double half[3] = {0.5 * step[3], 0.5 * step[4], 0.5 * step[5]};
+  rotateFiber(half, a);
+  rotateFiber(&out[3], b);
+  for (int d = 0; d < 3; ++d) EXPECT_NEAR(a[d], b[d], 1e-14);
+  double m[3], c[3] = {y0[0], y0[1], y0[2]};
+  minimalRotation(y0, &out[3], m);
+  EXPECT_NEAR(m[0] * y0[0] + m[1] * y0[1] + m[2] * y0[2], 0.0, 1e-15);
+  rotateFiber(m, c);
+  for (int d = 0; d < 3; ++d) EXPECT_NEAR(c[d], b[d], 1e-14);
 }
 
 }  // namespace
