@@ -888,6 +888,9 @@ RunInfo runAnalysis(const Scene& scene, const ParticleModel& model, const RunOpt
 
   ShellState state;
   state.initialise(model, shell.points.size(), ctl.thicknessPoints);
+  // The quasi-static analyses add their own time to this before they write the results file
+  // (its run info is what `shiprk study` reads as the cost).
+  if (quasi) info.wallSeconds = clock.elapsed();
   if (kind.linearStatic)
     runLinearStatic(shell, state, plan.dt, output, info);
   else if (kind.staticNewton)

@@ -138,6 +138,8 @@ void runDynamicRelaxation(ShellModel& shell, ShellState& state, double dt, RunOu
   }
   info.steps = iterations;
   info.status = "complete";
+  info.wallSeconds +=
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   output.close(info, e);
 }
 

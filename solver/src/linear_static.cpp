@@ -345,6 +345,7 @@ void runLinearStatic(ShellModel& shell, ShellState& state, double dt, RunOutput&
                     "quasi_static");
   info.steps = 1;
   info.status = "complete";
+  info.wallSeconds += seconds(wall0);
   output.close(info, e);
 }
 

@@ -54,7 +54,7 @@ void IncrementResidual::dropDrilling(const ShellState& base, Eigen::VectorXd& de
   const ParticleModel& m = shell_.model;
   for (std::size_t i = 0; i < m.numParticles(); ++i) {
     const int k0 = m.memberOffset[i];
-    if (m.memberOffset[i + 1] - k0 != 1) continue;
+    if (!dropsDrilling_[i]) continue;
     double th[3] = {delta[6 * i + 3], delta[6 * i + 4], delta[6 * i + 5]}, eff[3];
     minimalRotation(&base.fiber[3 * k0], th, eff);
     for (int d = 0; d < 3; ++d) delta[6 * i + 3 + d] = eff[d];
@@ -96,6 +96,18 @@ IncrementResidual::IncrementResidual(ShellModel& shell, double loadTime)
       lengthScale_(shell.model.nominalSpacing > 0.0 ? shell.model.nominalSpacing : 1.0),
       colouring_(colourCoupledParticles(shell.stressTable, shell.model.numParticles())) {
   const std::size_t n = shell.model.numParticles();
+  // One-component particles drop the drilling rotation, unless a constraint row on rotations
+  // reaches them (its stencil): such a row holds the full rotation vector (as in the dynamic
+  // run, where it holds the spin), and a drilling part dropped after each step would undo what
+  // the row asked for (the cycle left a stalled residual at a clamped root).
+  dropsDrilling_.assign(n, 0);
+  for (std::size_t i = 0; i < n; ++i)
+    dropsDrilling_[i] = shell.model.memberOffset[i + 1] - shell.model.memberOffset[i] == 1;
+  const ShapeFunctionTable& pt = shell.particleTable;
+  for (const EssentialConstraint& c : shell.constraints->rows())
+    if (c.rotation)
+      for (int k = pt.offset[c.particle]; k < pt.offset[c.particle + 1]; ++k)
+        dropsDrilling_[pt.particle[k]] = 0;
   f_.assign(3 * n, 0.0);
   m_.assign(3 * n, 0.0);
   fe_.assign(3 * n, 0.0);
@@ -131,7 +143,7 @@ bool IncrementResidual::evaluate(const ShellState& base, const Eigen::VectorXd& 
     // composed into θ tilts them). A junction particle's rotation is fully 3D.
     double eff[3] = {th[0], th[1], th[2]};
     const int k0 = shell_.model.memberOffset[i];
-    if (shell_.model.memberOffset[i + 1] - k0 == 1) minimalRotation(&base.fiber[3 * k0], th, eff);
+    if (dropsDrilling_[i]) minimalRotation(&base.fiber[3 * k0], th, eff);
     double c[3];
     cayleyVector(eff, c);
     for (int d = 0; d < 3; ++d) {
@@ -225,7 +237,8 @@ double secondsSince(Clock::time_point t) {
 /// The saddle-point matrix [K + drilling, Gᵀ; G, 0] of a Newton step.
 class NewtonSystem {
  public:
-  NewtonSystem(const ShellModel& shell) : shell_(shell) {
+  NewtonSystem(const ShellModel& shell, const std::vector<char>& dropsDrilling)
+      : shell_(shell), drops_(dropsDrilling) {
     const std::size_t n = shell.model.numParticles();
     nd_ = 6 * n;
     rows_ = shell.constraints->size();
@@ -249,7 +262,7 @@ class NewtonSystem {
   void projectDrilling(const ShellState& state, Eigen::VectorXd& v) const {
     const ParticleModel& m = shell_.model;
     for (std::size_t i = 0; i < m.numParticles(); ++i) {
-      if (m.memberOffset[i + 1] - m.memberOffset[i] != 1) continue;
+      if (!drops_[i]) continue;
       const double* y = &state.fiber[3 * m.memberOffset[i]];
       double* w = &v[6 * i + 3];
       const double c = y[0] * w[0] + y[1] * w[1] + y[2] * w[2];
@@ -267,7 +280,7 @@ class NewtonSystem {
       for (std::size_t i = 0; i < m.numParticles(); ++i) {
         const int b = static_cast<int>(6 * i);
         for (int d = 0; d < 3; ++d) pt.emplace_back(b + d, b + d, 1.0);
-        if (m.memberOffset[i + 1] - m.memberOffset[i] != 1) {
+        if (!drops_[i]) {
           for (int d = 3; d < 6; ++d) pt.emplace_back(b + d, b + d, 1.0);
           continue;
         }
@@ -339,6 +352,7 @@ class NewtonSystem {
 
  private:
   const ShellModel& shell_;
+  const std::vector<char>& drops_;
   std::size_t nd_ = 0, rows_ = 0;
   std::vector<Eigen::Triplet<double>> constraintTrip_, trip_;
   Eigen::SparseMatrix<double> G_, A_, P_;
@@ -394,7 +408,7 @@ void runStaticNewton(ShellModel& shell, ShellState& state, double dt, RunOutput&
   output.frame(state, zero);
 
   IncrementResidual residual(shell, tRef);
-  NewtonSystem system(shell);
+  NewtonSystem system(shell, residual.dropsDrilling());
   const std::size_t rows = system.rows();
   ShellState trial = state, best = state;
   Eigen::VectorXd delta = Eigen::VectorXd::Zero(nd), deltaPrev = Eigen::VectorXd::Zero(nd);
@@ -655,6 +669,7 @@ void runStaticNewton(ShellModel& shell, ShellState& state, double dt, RunOutput&
                   " unknowns, " + std::to_string(rows) + " constraint rows");
   info.steps = totalIterations;
   info.status = "complete";
+  info.wallSeconds += secondsSince(wall0);
   output.close(info, e);
 }
 

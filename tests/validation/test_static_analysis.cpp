@@ -100,6 +100,37 @@ TEST(StaticRuns, PlasticPlateIsLoadStepIndependentAndNearTheRelaxation) {
   EXPECT_NEAR(s4.w, d4.w, 5e-3 * std::abs(d4.w));
 }
 
+// The thin pretwisted strip of issue #22 (ship-models/validation/twisted-strip-thin.yaml):
+// at most 20 Newton iterations for its one load step, and the linear answer (the load is tiny).
+// A known gap (tests/known-gaps.cmake): the residual stalls and the increment is cut away.
+TEST(StaticRuns, ThinTwistedStripConverges) {
+  const std::string path = std::string(SHIPRK_SOURCE_DIR) +
+                           "/ship-models/validation/twisted-strip-thin.yaml";
+  double w[2] = {0.0, 0.0};
+  long iterations = 0;
+  for (int k = 0; k < 2; ++k) {
+    Scene scene = parseScene(path);
+    if (k == 1) scene.solver.analysis = "linear_static";
+    const ParticleModel model = buildModel(scene);
+    RunOptions o;
+    o.quiet = true;
+    o.threads = 1;
+    o.resultsPath = (std::filesystem::path(::testing::TempDir()) / "strip.h5").string();
+    try {
+      const RunInfo info = runAnalysis(scene, model, o);
+      if (k == 0) iterations = info.steps;
+    } catch (const Error& e) {
+      FAIL() << e.what();
+    }
+    const History h = ResultsReader(o.resultsPath).history();
+    w[k] = h.gaugeDisplacement[0][3 * (h.time.size() - 1) + 2];
+  }
+  std::printf("thin strip: static %.6e m in %ld iterations, linear %.6e m\n", w[0], iterations,
+              w[1]);
+  EXPECT_LE(iterations, 20);
+  EXPECT_NEAR(w[0], w[1], 0.01 * std::abs(w[1]));
+}
+
 // What a static analysis cannot take is refused with what to do.
 TEST(StaticRuns, RefusesPrescribedMotionAndRestart) {
   const std::string text =
