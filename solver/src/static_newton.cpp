@@ -431,13 +431,17 @@ void runStaticNewton(ShellModel& shell, ShellState& state, double dt, RunOutput&
   auto relative = [&](const Eigen::VectorXd& rr, double lambda) {
     return residual.norm(rr) / (std::abs(lambda) * loadNorm);
   };
-  // The factorised tangent is kept across iterations and increments while the residual falls
+  // The factorised tangent is kept across the iterations of an increment while the residual falls
   // at least fourfold per iteration (tangent_update: when_slow); a slower fall, or every
   // iteration with `fresh` (every_iteration, or the retry of an increment that failed with a
   // kept tangent), assembles a new one.
   bool haveTangent = false, refresh = true;
   auto newton = [&](double lambda, bool fresh) {
     IncrementResult res;
+    // Each increment starts from a new tangent: one kept from the last increment met the
+    // predictor badly (the elastic §4.4 hemisphere: line searches of 0.05 and a cut, where a new
+    // tangent converged in 6 iterations).
+    refresh = true;
     auto t0 = Clock::now();
     if (!residual.evaluate(state, delta, lambda, trial, r)) {
       res.why = "the predictor is out of reach";
