@@ -120,6 +120,7 @@ struct Case {
 struct Row {
   double setup = 0, loop = 0, wall = 0, us = 0, peakMiB = 0, bytesPerParticle = 0;
   double dt = 0, stable = 0, elementBound = 0, yielded = 0;
+  double setupHwmKiB = 0, setupRssKiB = 0, rss0KiB = 0, hwmKiB = 0;
   long steps = 0;
 };
 
@@ -140,7 +141,11 @@ Row runOnce(const shiprk::Scene& base, const shiprk::ParticleModel& model, int t
   long stepFirst = -1, stepLast = -1;
   double timeFirst = 0.0, timeLast = 0.0;
   opt.progress = [&](const std::string& line) {
-    if (first < 0.0) first = since(t0);
+    if (first < 0.0) {
+      first = since(t0);
+      row.setupHwmKiB = procStatusKiB("VmHWM:");
+      row.setupRssKiB = procStatusKiB("VmRSS:");
+    }
     if (line.rfind("step ", 0) == 0) {
       // Progress lines of the time loop (every 16 steps, at most one per 2 s): the steps between
       // the first and the last cost what the loop costs, without the set-up and the frames
@@ -161,6 +166,8 @@ Row runOnce(const shiprk::Scene& base, const shiprk::ParticleModel& model, int t
   const shiprk::RunInfo info = shiprk::runAnalysis(scene, model, opt);
   row.wall = since(t0);
   const double hwm = procStatusKiB("VmHWM:");
+  row.rss0KiB = rss0;
+  row.hwmKiB = hwm;
   row.setup = first;
   row.loop = row.wall - first;
   row.steps = info.steps;
@@ -363,6 +370,13 @@ int main(int argc, char** argv) {
         else
           std::printf(" speed-up %.2fx", base / r.us);
         std::printf("\n");
+        std::printf(
+            "  memory %s, %d thread%s: B/particle above the run's start + model: set-up peak %.0f, "
+            "at the loop's start %.0f, run peak %.0f\n",
+            c.name.c_str(), threads, threads > 1 ? "s" : "",
+            ((r.setupHwmKiB - r.rss0KiB) * 1024.0 + modelBytes(model)) / n,
+            ((r.setupRssKiB - r.rss0KiB) * 1024.0 + modelBytes(model)) / n,
+            ((r.hwmKiB - r.rss0KiB) * 1024.0 + modelBytes(model)) / n);
         std::fflush(stdout);
       }
     } catch (const std::exception& e) {

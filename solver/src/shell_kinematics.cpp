@@ -2,8 +2,11 @@
 // (seed Eqs. 3–5 for the corotational frame, Eqs. 15, 17 for the internal force and moment).
 #include "shell_kinematics.hpp"
 
+#include <omp.h>
+
 #include <Eigen/Dense>
 #include <algorithm>
+#include <atomic>
 #include <array>
 #include <cmath>
 #include <cstdio>
@@ -17,6 +20,12 @@
 namespace shiprk {
 
 namespace {
+
+std::atomic<ForceAssembly> gDefaultAssembly{ForceAssembly::kDirect};
+
+/// Ints per block in ShellForces::tailNext_: one cache line, so that the blocks' counters do not
+/// share one.
+constexpr int kCounterStride = 16;
 
 inline void cross(const double a[3], const double b[3], double c[3]) {
   c[0] = a[1] * b[2] - a[2] * b[1];
@@ -164,6 +173,9 @@ double hourglassUpdate(bool linear, double dt, const double q[3][3], const doubl
 
 }  // namespace
 
+void setDefaultForceAssembly(ForceAssembly assembly) { gDefaultAssembly = assembly; }
+ForceAssembly defaultForceAssembly() { return gDefaultAssembly; }
+
 ThicknessRule gaussThicknessRule(int n) {
   ThicknessRule r;
   r.n = n;
@@ -248,15 +260,8 @@ ShellForces::ShellForces(const ParticleModel& model, const StressPoints& points,
   memberParticle_.resize(model.numMemberships());
   for (std::size_t i = 0; i < n; ++i)
     for (int k = model.memberOffset[i]; k < model.memberOffset[i + 1]; ++k) memberParticle_[k] = i;
-
-  // Transpose CSR: slots are visited in ascending order, so each particle's list is in
-  // (stress point, neighbour) order — the fixed summation order of the gather.
-  gatherOffset_.assign(n + 1, 0);
-  for (std::size_t j = 0; j < nslots; ++j) ++gatherOffset_[table.particle[j] + 1];
-  for (std::size_t i = 0; i < n; ++i) gatherOffset_[i + 1] += gatherOffset_[i];
-  gatherSlot_.resize(nslots);
-  std::vector<int> fill(gatherOffset_.begin(), gatherOffset_.end() - 1);
-  for (std::size_t j = 0; j < nslots; ++j) gatherSlot_[fill[table.particle[j]]++] = j;
+  for (std::size_t s = 0; s < ns; ++s)
+    maxSlots_ = std::max(maxSlots_, table.offset[s + 1] - table.offset[s]);
 
   if (!(hourglassQ_ >= 0.0))
     throw Error("solver.hourglass_coefficient: expected a number >= 0, got " +
@@ -423,11 +428,89 @@ ShellForces::ShellForces(const ParticleModel& model, const StressPoints& points,
                     "solver.support_factor above 0.71");
     }
   }
-  buffer_.assign(6 * nslots, 0.0);
+  setAssembly(defaultForceAssembly());
   pointWork_.assign(ns, 0.0);
   pointPlastic_.assign(ns, 0.0);
   pointHourglass_.assign(ns, 0.0);
   linearState_.initialise(model, 0, rule_.n);
+}
+
+void ShellForces::setAssembly(ForceAssembly assembly) {
+  assembly_ = assembly;
+  const std::size_t n = model_.numParticles(), nslots = table_.particle.size();
+  if (assembly != ForceAssembly::kSlotBuffer) {
+    std::vector<int>().swap(gatherOffset_);
+    std::vector<int>().swap(gatherSlot_);
+    std::vector<double>().swap(buffer_);
+    return;
+  }
+  std::vector<int>().swap(firstBlock_), std::vector<int>().swap(tailBase_);
+  std::vector<int>().swap(tailParticle_), std::vector<int>().swap(tailOffset_);
+  std::vector<int>().swap(tailPos_), std::vector<int>().swap(tailNext_);
+  std::vector<double>().swap(tail_), std::vector<double>().swap(scratch_);
+  blocks_ = 0;
+  // Transpose CSR: slots are visited in ascending order, so each particle's list is in
+  // (stress point, neighbour) order — the fixed summation order of the gather.
+  gatherOffset_.assign(n + 1, 0);
+  for (std::size_t j = 0; j < nslots; ++j) ++gatherOffset_[table_.particle[j] + 1];
+  for (std::size_t i = 0; i < n; ++i) gatherOffset_[i + 1] += gatherOffset_[i];
+  gatherSlot_.resize(nslots);
+  std::vector<int> fill(gatherOffset_.begin(), gatherOffset_.end() - 1);
+  for (std::size_t j = 0; j < nslots; ++j) gatherSlot_[fill[table_.particle[j]]++] = j;
+  buffer_.assign(6 * nslots, 0.0);
+}
+
+void ShellForces::prepareDirect(int blocks) {
+  const std::size_t n = model_.numParticles(), ns = points_.size();
+  blocks_ = std::max(blocks, 1);
+  blockSize_ = std::max<std::size_t>(1, (ns + blocks_ - 1) / blocks_);
+  // Each particle's first block: that of its lowest stress point (slots in ascending order).
+  firstBlock_.assign(n, -1);
+  for (std::size_t s = 0; s < ns; ++s)
+    for (int j = table_.offset[s]; j < table_.offset[s + 1]; ++j) {
+      int& f = firstBlock_[table_.particle[j]];
+      if (f < 0) f = static_cast<int>(s / blockSize_);
+    }
+  // Tail entries: the slots outside their particle's first block, numbered in slot order (so
+  // in block order, and within a block in the order its stress points write them).
+  tailBase_.assign(blocks_ + 1, 0);
+  std::vector<int> count(n, 0);
+  for (std::size_t s = 0; s < ns; ++s) {
+    const int blk = static_cast<int>(s / blockSize_);
+    for (int j = table_.offset[s]; j < table_.offset[s + 1]; ++j)
+      if (firstBlock_[table_.particle[j]] != blk) {
+        ++tailBase_[blk + 1];
+        ++count[table_.particle[j]];
+      }
+  }
+  for (int b = 0; b < blocks_; ++b) tailBase_[b + 1] += tailBase_[b];
+  tailParticle_.clear();
+  tailOffset_.assign(1, 0);
+  std::vector<int> fill(n, -1);
+  for (std::size_t i = 0; i < n; ++i)
+    if (count[i] > 0) {
+      fill[i] = tailOffset_.back();
+      tailParticle_.push_back(static_cast<int>(i));
+      tailOffset_.push_back(tailOffset_.back() + count[i]);
+    }
+  tailPos_.assign(tailOffset_.back(), 0);
+  int next = 0;
+  for (std::size_t s = 0; s < ns; ++s) {
+    const int blk = static_cast<int>(s / blockSize_);
+    for (int j = table_.offset[s]; j < table_.offset[s + 1]; ++j)
+      if (firstBlock_[table_.particle[j]] != blk) tailPos_[fill[table_.particle[j]]++] = next++;
+  }
+  tail_.assign(6 * static_cast<std::size_t>(tailBase_[blocks_]), 0.0);
+  tailNext_.assign(kCounterStride * blocks_, 0);
+  // One stress point's slots per block, each block's rows padded to a cache line.
+  const std::size_t rows = (6 * static_cast<std::size_t>(maxSlots_) + 7) / 8 * 8;
+  scratch_.assign(rows * blocks_, 0.0);
+}
+
+std::size_t ShellForces::assemblyBytes() const {
+  auto b = [](const auto& v) { return v.capacity() * sizeof(v[0]); };
+  return b(firstBlock_) + b(tailBase_) + b(tailParticle_) + b(tailOffset_) + b(tailPos_) +
+         b(tailNext_) + b(tail_) + b(scratch_) + b(gatherOffset_) + b(gatherSlot_) + b(buffer_);
 }
 
 void ShellForces::tangents(const std::vector<double>& x, std::size_t s, double xxi[3],
@@ -497,10 +580,31 @@ void ShellForces::evaluate(Mode mode, ShellState& state, double dt, std::vector<
   const double* Yp = state.fiberPrev.data();
   long failedPoint = -1;
   std::string failure;
-
+  // Assembly (header comment): kDirect adds into the force arrays from one block of stress
+  // points per thread; the blocks are the chunks of the static schedule, so that each runs on
+  // one thread in ascending order.
+  const bool reference = assembly_ == ForceAssembly::kSlotBuffer;
+  const int threads = std::max(1, omp_get_max_threads());
+  if (!reference && blocks_ != threads) prepareDirect(threads);
+  const std::size_t chunk =
+      reference ? std::max<std::size_t>(1, (ns + threads - 1) / threads) : blockSize_;
+  const std::size_t scratchRows = reference ? 0 : scratch_.size() / blocks_;
+  force.resize(3 * n);
+  moment.resize(3 * n);
+  double* const F = force.data();
+  double* const M = moment.data();
+  if (!reference) {
 #pragma omp parallel for schedule(static)
+    for (std::size_t i = 0; i < 3 * n; ++i) F[i] = M[i] = 0.0;
+    for (int blk = 0; blk < blocks_; ++blk) tailNext_[kCounterStride * blk] = tailBase_[blk];
+  }
+
+#pragma omp parallel for schedule(static, chunk)
   for (std::size_t s = 0; s < ns; ++s) {
     const int b = table_.offset[s], e = table_.offset[s + 1];
+    // This point's 6 force and moment contributions per neighbour slot.
+    double* const slots =
+        reference ? buffer_.data() + 6 * b : scratch_.data() + scratchRows * (s / chunk);
     // Lamina sums (current, mid and velocity), each a 3-vector.
     double a1[3] = {0, 0, 0}, a2[3] = {0, 0, 0};                       // Σ N,ξ x_I, Σ N,η x_I
     double b1[3] = {0, 0, 0}, b2[3] = {0, 0, 0}, c0[3] = {0, 0, 0};    // fiber terms (h/2 y)
@@ -676,7 +780,7 @@ void ShellForces::evaluate(Mode mode, ShellState& state, double dt, std::vector<
       const double N = table_.N[j], Nx = table_.dNdXi[j], Ny = table_.dNdEta[j];
       const double hh = 0.5 * model_.memberThickness[k];
       double t[3];
-      double* out = &buffer_[6 * j];
+      double* out = slots + 6 * (j - b);
       for (int r = 0; r < 3; ++r) {
         out[r] = Pa[r][0] * Nx + Pa[r][1] * Ny;
         t[r] = Pb[r][0] * Nx + Pb[r][1] * Ny + Pa[r][2] * N;
@@ -719,7 +823,7 @@ void ShellForces::evaluate(Mode mode, ShellState& state, double dt, std::vector<
                           alpha, frameRate);
       if (!linear) pointHourglass_[s] = hw;
       for (int j = b; j < e; ++j) {
-        double* out = &buffer_[6 * j];
+        double* out = slots + 6 * (j - b);
         double fc[3];
         mf.force(alpha, &X[3 * table_.particle[j]], fc);
         for (int d = 0; d < 3; ++d) {
@@ -777,13 +881,31 @@ void ShellForces::evaluate(Mode mode, ShellState& state, double dt, std::vector<
                             fl, ml, mf, alpha, [](double*) {});
         if (!linear) pointHourglass_[s] = hw;
         for (int a = 0; a < 4; ++a) {
-          double* out = &buffer_[6 * cs[a]];
+          double* out = slots + 6 * (cs[a] - b);
           double fc[3];
           mf.force(alpha, &X[3 * table_.particle[cs[a]]], fc);
           for (int d = 0; d < 3; ++d) {
             out[d] += gamma[a] * fl[d] + fc[d];
             out[3 + d] += gamma[a] * ml[d];
           }
+        }
+      }
+    }
+    if (!reference) {
+      // Into the particles whose first block this is; the others' slots to the tail.
+      const int blk = static_cast<int>(s / chunk);
+      int& next = tailNext_[kCounterStride * blk];
+      for (int j = b; j < e; ++j) {
+        const int I = table_.particle[j];
+        const double* in = slots + 6 * (j - b);
+        if (firstBlock_[I] == blk) {
+          for (int r = 0; r < 3; ++r) {
+            F[3 * I + r] += in[r];
+            M[3 * I + r] += in[3 + r];
+          }
+        } else {
+          double* t = &tail_[6 * static_cast<std::size_t>(next++)];
+          for (int r = 0; r < 6; ++r) t[r] = in[r];
         }
       }
     }
@@ -796,8 +918,24 @@ void ShellForces::evaluate(Mode mode, ShellState& state, double dt, std::vector<
                   points_.x[s], points_.y[s], points_.z[s]);
     throw Error(where + failure);
   }
-  force.resize(3 * n);
-  moment.resize(3 * n);
+  if (!reference) {
+    // The particles with tail entries continue their first block's sum in slot order.
+    const std::size_t nt = tailParticle_.size();
+#pragma omp parallel for schedule(static)
+    for (std::size_t t = 0; t < nt; ++t) {
+      const std::size_t I = tailParticle_[t];
+      double f[6] = {F[3 * I], F[3 * I + 1], F[3 * I + 2], M[3 * I], M[3 * I + 1], M[3 * I + 2]};
+      for (int p = tailOffset_[t]; p < tailOffset_[t + 1]; ++p) {
+        const double* in = &tail_[6 * static_cast<std::size_t>(tailPos_[p])];
+        for (int r = 0; r < 6; ++r) f[r] += in[r];
+      }
+      for (int r = 0; r < 3; ++r) {
+        F[3 * I + r] = f[r];
+        M[3 * I + r] = f[3 + r];
+      }
+    }
+    return;
+  }
 #pragma omp parallel for schedule(static)
   for (std::size_t i = 0; i < n; ++i) {
     double f[6] = {0, 0, 0, 0, 0, 0};
@@ -806,8 +944,8 @@ void ShellForces::evaluate(Mode mode, ShellState& state, double dt, std::vector<
       for (int r = 0; r < 6; ++r) f[r] += in[r];
     }
     for (int r = 0; r < 3; ++r) {
-      force[3 * i + r] = f[r];
-      moment[3 * i + r] = f[3 + r];
+      F[3 * i + r] = f[r];
+      M[3 * i + r] = f[3 + r];
     }
   }
 }

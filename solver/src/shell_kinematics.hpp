@@ -15,9 +15,15 @@
 //   f_I = Σ σ J⁻ᵀ [N_I,ξ, N_I,η, 0]ᵀ dv,   m_I = (h_I/2) y_I × Σ σ J⁻ᵀ [ζN_I,ξ, ζN_I,η, N_I]ᵀ dv,
 // the internal force and moment (the equation of motion is M a = f_ext − f_int).
 //
-// Assembly is gather-style: stress points write their per-neighbour contributions into a
-// preallocated CSR buffer in parallel, and each particle then sums its slots in a fixed order
-// through the transpose table, so the result does not depend on the thread count.
+// Assembly (ForceAssembly::kDirect): the stress points are cut into one contiguous block per
+// thread; a block's stress points, in ascending order, add their per-neighbour contributions
+// straight into the force and moment arrays for every particle whose lowest stress point lies in
+// the block, and into a small tail buffer (one entry per such slot, in slot order) for the slots
+// of particles whose stencils reach back into an earlier block; after the loop those particles
+// add their tail entries in slot order. Every particle's sum is therefore 0 + its slots in
+// ascending (stress point, neighbour) order, whatever the block count: the result does not depend
+// on the thread count and is bit for bit that of the per-slot buffer it replaced
+// (ForceAssembly::kSlotBuffer, kept as the reference: docs/performance.md).
 #pragma once
 
 #include <vector>
@@ -72,6 +78,14 @@ struct HourglassOptions {
   double membraneCurvatureScale = 0.0;
 };
 
+/// How ShellForces sums the stress points' contributions into the particles (header comment).
+/// Both give the same bits; kSlotBuffer is the reference implementation of before (6 doubles per
+/// CSR slot, ≈ 760 B per particle on the warship) kept for shiprk_bench --ab and the tests.
+enum class ForceAssembly { kDirect, kSlotBuffer };
+/// The assembly new ShellForces objects start with (process-wide; kDirect unless set).
+void setDefaultForceAssembly(ForceAssembly assembly);
+ForceAssembly defaultForceAssembly();
+
 class ShellForces {
  public:
   /// The model, points and table must outlive this object. table must hold derivatives.
@@ -105,6 +119,12 @@ class ShellForces {
 
   /// Mid-surface tangents x,ξ and x,η at stress point s for the positions x (3N).
   void tangents(const std::vector<double>& x, std::size_t s, double xxi[3], double xeta[3]) const;
+
+  /// Selects the assembly (ForceAssembly); the slot buffer is allocated only while selected.
+  void setAssembly(ForceAssembly assembly);
+  ForceAssembly assembly() const { return assembly_; }
+  /// Bytes the assembly keeps between evaluations (buffers, tables; not the force arrays).
+  std::size_t assemblyBytes() const;
 
   const ThicknessRule& rule() const { return rule_; }
   double hourglassCoefficient() const { return hourglassQ_; }
@@ -163,9 +183,24 @@ class ShellForces {
   std::vector<MaterialRuntime> runtime_;
   std::vector<double> pointThickness_;  ///< per stress point: its component's thickness [m]
   std::vector<int> memberParticle_;     ///< per membership
-  std::vector<int> gatherOffset_;       ///< particle → its slots, size N+1
-  std::vector<int> gatherSlot_;         ///< slots in ascending (stress point, neighbour) order
-  std::vector<double> buffer_;          ///< 6 per slot: force, moment contribution
+  ForceAssembly assembly_ = ForceAssembly::kDirect;
+  int maxSlots_ = 0;  ///< most neighbours of one stress point
+  // kDirect (prepareDirect): blocks of blockSize_ stress points, one per thread.
+  void prepareDirect(int blocks);
+  int blocks_ = 0;                 ///< block count the tables below are for (0: none yet)
+  std::size_t blockSize_ = 0;      ///< stress points per block
+  std::vector<int> firstBlock_;    ///< per particle: block of its lowest stress point, −1 none
+  std::vector<int> tailBase_;      ///< per block: its first tail entry
+  std::vector<int> tailParticle_;  ///< particles with tail entries
+  std::vector<int> tailOffset_;    ///< tailParticle_ → its entries in tailPos_, size +1
+  std::vector<int> tailPos_;       ///< tail entries of each tail particle, ascending (slot order)
+  std::vector<int> tailNext_;      ///< per block (padded): next free tail entry while evaluating
+  std::vector<double> tail_;       ///< 6 per tail entry: force, moment contribution
+  std::vector<double> scratch_;    ///< per block: 6 × maxSlots_, one stress point's slots
+  // kSlotBuffer (the reference).
+  std::vector<int> gatherOffset_;  ///< particle → its slots, size N+1
+  std::vector<int> gatherSlot_;    ///< slots in ascending (stress point, neighbour) order
+  std::vector<double> buffer_;     ///< 6 per slot: force, moment contribution
   std::vector<double> pointWork_, pointPlastic_;  ///< per stress point, last evaluation
   std::vector<double> pointHourglass_;            ///< per stress point, last evaluation
   double hourglassQ_ = 0.0;

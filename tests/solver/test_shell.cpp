@@ -2,9 +2,11 @@
 // docs/solver.md): rigid motions give no stress, a uniform stretch gives uniform stress and
 // no net force on interior particles, the quaternion fiber update, the lumped mass.
 #include <gtest/gtest.h>
+#include <omp.h>
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <memory>
 #include <vector>
 
@@ -288,6 +290,67 @@ TEST(ShellKinematics, MembranePatchTestJitteredCloud) {
 }
 
 // Quaternion update: a rotation vector θ turns y by |θ| about θ/|θ| and keeps |y| = 1.
+// The direct assembly (one block of stress points per thread adding into the particles, the
+// slots that reach back into an earlier block summed after the loop) gives the per-slot buffer's
+// bits at any thread count: plastic steps on a jittered paraboloid, both hourglass vectors, the
+// tangent-scaled control, and the linear operator of the stable step (ForceAssembly).
+TEST(ShellForces, DirectAssemblyGivesTheSlotBuffersBitsAtAnyThreadCount) {
+  Material mat = steel();
+  mat.yieldStress = 235e6;
+  const int threadsBefore = omp_get_max_threads();
+  for (const HourglassVector hv : {HourglassVector::kReproducing, HourglassVector::kCellCorners}) {
+    ParticleModel model = makePlateModel(17, 17, 1.0, 1.0, 0.01, mat, 0.2, 7);
+    bendIntoParaboloid(model);
+    const StressPoints points = makeStressPoints(model);
+    const ShapeFunctionTable table = stressPointShapeFunctions(model, points, 2.0);
+    const std::size_t n = model.numParticles();
+    double yielded = 0.0;
+    auto run = [&](ForceAssembly assembly, int threads) {
+      omp_set_num_threads(threads);
+      ShellForces forces(model, points, table, 3, 0.1, hv, /*hourglassTangent*/ true);
+      forces.setAssembly(assembly);
+      ShellState state;
+      state.initialise(model, points.size(), 3);
+      for (std::size_t i = 0; i < n; ++i) {  // a dome: bending and stretching, yielding
+        const double x = model.x[i] - 0.5, y = model.y[i] - 0.5;
+        state.v[3 * i + 2] = 500.0 * (0.5 - x * x - y * y);
+        state.omega[3 * i] = 20.0 * y;
+      }
+      std::vector<double> f, m, all;
+      const double dt = 1e-6;
+      for (int step = 0; step < 8; ++step) {
+        advanceConfiguration(state, dt, forces.membershipParticle());
+        const ShellEnergyIncrement e = forces.update(state, dt, f, m);
+        all.insert(all.end(), f.begin(), f.end());
+        all.insert(all.end(), m.begin(), m.end());
+        all.push_back(e.internalWork);
+        all.push_back(e.hourglassWork);
+      }
+      yielded = 0.0;
+      for (std::size_t k = 0; k < state.material.size(); ++k)
+        yielded += state.material.point(k)[kPlasticStrainSlot] > 0.0;
+      std::vector<double> du(3 * n), dth(3 * n);
+      for (std::size_t i = 0; i < 3 * n; ++i) du[i] = std::sin(0.37 * i), dth[i] = std::cos(0.11 * i);
+      forces.applyStiffness(du, dth, f, m);
+      all.insert(all.end(), f.begin(), f.end());
+      all.insert(all.end(), m.begin(), m.end());
+      return all;
+    };
+    const std::vector<double> reference = run(ForceAssembly::kSlotBuffer, 1);
+    EXPECT_GT(yielded, 0.0);
+    for (const int threads : {1, 2, 3, 7}) {
+      const std::vector<double> direct = run(ForceAssembly::kDirect, threads);
+      ASSERT_EQ(direct.size(), reference.size());
+      std::size_t differ = 0;
+      for (std::size_t i = 0; i < direct.size(); ++i)
+        differ += std::memcmp(&direct[i], &reference[i], sizeof(double)) != 0;
+      EXPECT_EQ(differ, 0u) << threads << " threads, hourglass vector " << static_cast<int>(hv);
+    }
+    EXPECT_EQ(run(ForceAssembly::kSlotBuffer, 2), reference);
+  }
+  omp_set_num_threads(threadsBefore);
+}
+
 TEST(ShellKinematics, QuaternionFiberUpdate) {
   double y[3] = {0.0, 0.0, 1.0};
   const double theta[3] = {0.5 * M_PI, 0.0, 0.0};  // 90° about x: z → −y
