@@ -19,6 +19,10 @@
 //   --no-vci     plates without the integration correction (solver.integration_correction:
 //                false, as the warship scene runs): the same step cost, a set-up without the VCI
 //                solve, so that 160 000 and 640 000 particles fit in minutes
+//   --ab         A/B: every model and thread count twice, the force assembly of before (the
+//                per-slot buffer, ForceAssembly::kSlotBuffer: "[old]") and the new one (kDirect:
+//                "[new]"), back to back in this process; prints new/old, both speed-ups, both
+//                memories and whether the results are bit-identical
 //   --vci-solver the VCI system's solver in the phases: twolevel (the default, the two-grid
 //                preconditioned CG) or cg (the Jacobi-preconditioned CG of before); with
 //                --phases-only the plastic plates are skipped (their set-up is the elastic one)
@@ -122,6 +126,7 @@ struct Row {
   double dt = 0, stable = 0, elementBound = 0, yielded = 0;
   double setupHwmKiB = 0, setupRssKiB = 0, rss0KiB = 0, hwmKiB = 0;
   long steps = 0;
+  std::vector<double> displacement, internalEnergy;  ///< last frame; history (A/B check)
 };
 
 /// One full run at `threads`, nsteps steps of the scene's own step (found by a check run).
@@ -182,6 +187,8 @@ Row runOnce(const shiprk::Scene& base, const shiprk::ParticleModel& model, int t
   row.bytesPerParticle = bytes / model.numParticles();
   const shiprk::ResultsReader r(opt.resultsPath);
   const shiprk::Frame f = r.frame(r.numFrames() - 1);
+  row.displacement = f.displacement;
+  row.internalEnergy = r.history().internalEnergy;
   std::size_t y = 0;
   for (double e : f.plasticStrainMax) y += e > 0.0;
   row.yielded = f.plasticStrainMax.empty() ? 0.0 : 100.0 * y / f.plasticStrainMax.size();
@@ -248,7 +255,7 @@ void header() {
 
 int main(int argc, char** argv) {
   bool plates = true, quick = false, huge = false, cabin = false, warship = false, phases = false;
-  bool phasesOnly = false, plateVci = true;
+  bool phasesOnly = false, plateVci = true, ab = false;
   shiprk::VciSolver vciSolver = shiprk::VciSolver::kTwoLevel;
   std::vector<int> plate41, threadList = {1, 2}, sidesArg;
   int forcedSteps = 0;
@@ -292,11 +299,13 @@ int main(int argc, char** argv) {
       plateVci = false;
     } else if (a == "--no-plates") {
       plates = false;
+    } else if (a == "--ab") {
+      ab = true;
     } else {
       std::fprintf(stderr,
                    "usage: shiprk_bench [--quick] [--huge] [--cabin] [--warship] [--plate41 "
                    "SIDE ...] [--phases] [--threads 1,2] [--steps N] [--no-plates] [--sides "
-                   "100,200] [--phases-only] [--vci-solver twolevel|cg] [--no-vci]\n");
+                   "100,200] [--phases-only] [--vci-solver twolevel|cg] [--no-vci] [--ab]\n");
       return 2;
     }
   }
@@ -330,6 +339,9 @@ int main(int argc, char** argv) {
     std::string name;
     int threads;
     double us, setup, bytes, speedup;
+    int kernel = -1;        ///< --ab: 0 old (slot buffer), 1 new (direct); −1 the default
+    bool identical = true;  ///< --ab, new: the same last frame and energies as old
+    double maxDifference = 0.0;
   };
   std::vector<Done> done;
   for (Case& c : cases) {
@@ -353,32 +365,61 @@ int main(int argc, char** argv) {
                                                 : c.scene.solver.safetyFactor * ci.stableTimeStep;
       long steps = forcedSteps > 0 ? forcedSteps : c.steps;
       if (steps <= 0) steps = std::clamp(static_cast<long>(4e6 / n), 64L, 400L);
-      double base = 0.0;
-      for (const int threads : threadList) {
-        const Row r = runOnce(c.scene, model, threads, steps, dt, dir.string());
-        if (threads == threadList.front()) base = r.us;
-        std::printf(
-            "%-24s %9zu %9zu %2d %3d %5ld %8.2f %8.3f %8.2f %8.0f %7.0f %9.3e %9.3e %6.2f "
-            "%6.1f",
-            c.name.c_str(), n, model.numCells(), c.scene.solver.thicknessPoints, threads, r.steps,
-            r.wall, r.us, r.setup, r.peakMiB, r.bytesPerParticle, r.dt, r.elementBound,
-            r.elementBound > 0 ? r.dt / r.elementBound : 0.0, r.yielded);
-        done.push_back({c.name, threads, r.us, r.setup, r.bytesPerParticle,
-                        threads == threadList.front() ? 1.0 : base / r.us});
-        if (threads == threadList.front())
-          std::printf(" mesh %.1f s, stable %.3e s", meshSeconds, r.stable);
-        else
-          std::printf(" speed-up %.2fx", base / r.us);
-        std::printf("\n");
-        std::printf(
-            "  memory %s, %d thread%s: B/particle above the run's start + model: set-up peak %.0f, "
-            "at the loop's start %.0f, run peak %.0f\n",
-            c.name.c_str(), threads, threads > 1 ? "s" : "",
-            ((r.setupHwmKiB - r.rss0KiB) * 1024.0 + modelBytes(model)) / n,
-            ((r.setupRssKiB - r.rss0KiB) * 1024.0 + modelBytes(model)) / n,
-            ((r.hwmKiB - r.rss0KiB) * 1024.0 + modelBytes(model)) / n);
-        std::fflush(stdout);
-      }
+      // --ab: the kernel of before (the per-slot force buffer, ForceAssembly::kSlotBuffer) and
+      // the new one (kDirect), back to back at each thread count, same model and step.
+      std::vector<int> kernels = {-1};
+      if (ab) kernels = {0, 1};
+      double base[2] = {0.0, 0.0};
+      for (const int threads : threadList)
+        for (const int kernel : kernels) {
+          shiprk::setDefaultForceAssembly(kernel == 0 ? shiprk::ForceAssembly::kSlotBuffer
+                                                      : shiprk::ForceAssembly::kDirect);
+          const Row r = runOnce(c.scene, model, threads, steps, dt, dir.string());
+          static Row oldRow;
+          const int k = std::max(kernel, 0);
+          if (threads == threadList.front()) base[k] = r.us;
+          const std::string name = c.name + (kernel == 0 ? "[old]" : kernel == 1 ? "[new]" : "");
+          std::printf(
+              "%-24s %9zu %9zu %2d %3d %5ld %8.2f %8.3f %8.2f %8.0f %7.0f %9.3e %9.3e %6.2f "
+              "%6.1f",
+              name.c_str(), n, model.numCells(), c.scene.solver.thicknessPoints, threads, r.steps,
+              r.wall, r.us, r.setup, r.peakMiB, r.bytesPerParticle, r.dt, r.elementBound,
+              r.elementBound > 0 ? r.dt / r.elementBound : 0.0, r.yielded);
+          Done d{c.name,
+                 threads,
+                 r.us,
+                 r.setup,
+                 r.bytesPerParticle,
+                 threads == threadList.front() ? 1.0 : base[k] / r.us,
+                 kernel};
+          if (kernel == 1) {
+            d.identical = r.displacement == oldRow.displacement &&
+                          r.internalEnergy == oldRow.internalEnergy && r.dt == oldRow.dt;
+            for (std::size_t i = 0; i < r.displacement.size() && i < oldRow.displacement.size();
+                 ++i)
+              d.maxDifference =
+                  std::max(d.maxDifference, std::fabs(r.displacement[i] - oldRow.displacement[i]));
+          }
+          if (kernel == 0) oldRow = r;
+          done.push_back(d);
+          if (threads == threadList.front())
+            std::printf(" mesh %.1f s, stable %.3e s", meshSeconds, r.stable);
+          else
+            std::printf(" speed-up %.2fx", base[k] / r.us);
+          if (kernel == 1)
+            std::printf(", new/old %.3f, %s", r.us / oldRow.us,
+                        d.identical ? "results identical to old" : "RESULTS DIFFER from old");
+          std::printf("\n");
+          std::printf(
+              "  memory %s, %d thread%s: B/particle above the run's start + model: set-up peak "
+              "%.0f, "
+              "at the loop's start %.0f, run peak %.0f\n",
+              c.name.c_str(), threads, threads > 1 ? "s" : "",
+              ((r.setupHwmKiB - r.rss0KiB) * 1024.0 + modelBytes(model)) / n,
+              ((r.setupRssKiB - r.rss0KiB) * 1024.0 + modelBytes(model)) / n,
+              ((r.hwmKiB - r.rss0KiB) * 1024.0 + modelBytes(model)) / n);
+          std::fflush(stdout);
+        }
     } catch (const std::exception& e) {
       std::printf("%-24s failed: %s\n", c.name.c_str(), e.what());
       std::fflush(stdout);
@@ -388,8 +429,31 @@ int main(int argc, char** argv) {
 
   // The performance targets against what this run measured, with the gap where one is missed.
   const auto verdict = [](bool met) { return met ? "met" : "MISSED"; };
+  // --ab: per model and thread count, new against old in this run.
   for (const Done& d : done) {
-    if (d.name.rfind("warship", 0) != 0) continue;
+    if (d.kernel != 1) continue;
+    const Done* o = nullptr;
+    for (const Done& e : done)
+      if (e.kernel == 0 && e.name == d.name && e.threads == d.threads) o = &e;
+    if (!o) continue;
+    std::printf(
+        "ab %s, %d thread%s: old %.3f us, new %.3f us per particle-step, new/old %.3f%s; "
+        "speed-up over 1 thread old %.2fx, new %.2fx%s; B/particle old %.0f, new %.0f (%s); "
+        "results %s (max |du| %.3g m)\n",
+        d.name.c_str(), d.threads, d.threads > 1 ? "s" : "", o->us, d.us, d.us / o->us,
+        d.threads == 1
+            ? (d.us / o->us <= 0.55 ? " against <= 0.55: met" : " against <= 0.55: MISSED")
+            : "",
+        o->speedup, d.speedup,
+        d.threads == 2 ? (d.speedup >= 1.85 ? " (new against >= 1.85x: met)"
+                                            : " (new against >= 1.85x: MISSED)")
+                       : "",
+        o->bytes, d.bytes,
+        d.bytes <= 2048.0 ? "new against <= 2048: met" : "new against <= 2048: MISSED",
+        d.identical ? "bit-identical" : "DIFFER", d.maxDifference);
+  }
+  for (const Done& d : done) {
+    if (d.name.rfind("warship", 0) != 0 || d.kernel == 0) continue;
     if (d.threads == 1)
       std::printf(
           "target %s, 1 thread: %.3f us/particle/step against <= 1.0 (stretch 0.6): %s, %+.0f%%; "
@@ -407,7 +471,7 @@ int main(int argc, char** argv) {
     double lo = 1e300, hi = 0.0;
     int count = 0;
     for (const Done& d : done)
-      if (d.threads == threadList.front() && d.name.rfind(kind, 0) == 0) {
+      if (d.threads == threadList.front() && d.name.rfind(kind, 0) == 0 && d.kernel != 0) {
         lo = std::min(lo, d.us), hi = std::max(hi, d.us);
         ++count;
       }

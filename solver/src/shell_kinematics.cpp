@@ -6,8 +6,8 @@
 
 #include <Eigen/Dense>
 #include <algorithm>
-#include <atomic>
 #include <array>
+#include <atomic>
 #include <cmath>
 #include <cstdio>
 #include <exception>
@@ -432,7 +432,14 @@ ShellForces::ShellForces(const ParticleModel& model, const StressPoints& points,
   pointWork_.assign(ns, 0.0);
   pointPlastic_.assign(ns, 0.0);
   pointHourglass_.assign(ns, 0.0);
-  linearState_.initialise(model, 0, rule_.n);
+  // The linear mode's reference configuration: the positions (interleaved); its fibers are the
+  // model's, its velocities applyStiffness's arguments (no copies).
+  linearState_.x.resize(3 * n);
+  for (std::size_t i = 0; i < n; ++i) {
+    linearState_.x[3 * i] = model.x[i];
+    linearState_.x[3 * i + 1] = model.y[i];
+    linearState_.x[3 * i + 2] = model.z[i];
+  }
 }
 
 void ShellForces::setAssembly(ForceAssembly assembly) {
@@ -563,8 +570,11 @@ ShellEnergyIncrement ShellForces::update(ShellState& state, double dt, std::vect
 
 void ShellForces::applyStiffness(const std::vector<double>& du, const std::vector<double>& dtheta,
                                  std::vector<double>& force, std::vector<double>& moment) {
-  linearState_.v = du;
-  linearState_.omega = dtheta;
+  const std::size_t n3 = 3 * model_.numParticles();
+  if (du.size() != n3 || dtheta.size() != n3)
+    throw Error("solver: applyStiffness needs 3 values per particle");
+  linearV_ = du.data();
+  linearW_ = dtheta.data();
   evaluate(Mode::kLinear, linearState_, 1.0, force, moment);
 }
 
@@ -574,10 +584,10 @@ void ShellForces::evaluate(Mode mode, ShellState& state, double dt, std::vector<
   const int nz = rule_.n;
   const bool linear = mode == Mode::kLinear;
   const double* X = state.x.data();
-  const double* Vel = state.v.data();
-  const double* W = state.omega.data();
-  const double* Y = state.fiber.data();
-  const double* Yp = state.fiberPrev.data();
+  const double* Vel = linear ? linearV_ : state.v.data();
+  const double* W = linear ? linearW_ : state.omega.data();
+  const double* Y = linear ? model_.fiber.data() : state.fiber.data();
+  const double* Yp = linear ? model_.fiber.data() : state.fiberPrev.data();
   long failedPoint = -1;
   std::string failure;
   // Assembly (header comment): kDirect adds into the force arrays from one block of stress

@@ -215,7 +215,10 @@ class ShellForces {
   /// kReproducing: elastic hourglass stiffnesses per stress point (membrane, transverse,
   /// bending: hourglassStiffness), 0 where the point has no control
   std::vector<double> hgStiffness_;
-  ShellState linearState_;  ///< reference configuration for applyStiffness
+  /// applyStiffness: the reference positions (x only; the fibers are the model's).
+  ShellState linearState_;
+  const double* linearV_ = nullptr;  ///< applyStiffness: du, dθ of the current call
+  const double* linearW_ = nullptr;
 };
 
 }  // namespace shiprk

@@ -330,7 +330,8 @@ TEST(ShellForces, DirectAssemblyGivesTheSlotBuffersBitsAtAnyThreadCount) {
       for (std::size_t k = 0; k < state.material.size(); ++k)
         yielded += state.material.point(k)[kPlasticStrainSlot] > 0.0;
       std::vector<double> du(3 * n), dth(3 * n);
-      for (std::size_t i = 0; i < 3 * n; ++i) du[i] = std::sin(0.37 * i), dth[i] = std::cos(0.11 * i);
+      for (std::size_t i = 0; i < 3 * n; ++i)
+        du[i] = std::sin(0.37 * i), dth[i] = std::cos(0.11 * i);
       forces.applyStiffness(du, dth, f, m);
       all.insert(all.end(), f.begin(), f.end());
       all.insert(all.end(), m.begin(), m.end());
