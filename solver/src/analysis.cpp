@@ -842,9 +842,10 @@ RunInfo runAnalysis(const Scene& scene, const ParticleModel& model, const RunOpt
 
   const std::size_t n = model.numParticles();
   std::vector<double> fint(3 * n, 0.0), mint(3 * n, 0.0), fext, mext, fextOld, mextOld;
-  std::vector<double> acc(3 * n), alpha(3 * n), vOld(3 * n), wOld(3 * n), vFull(3 * n);
-  std::vector<double> prescribed, scratch(3 * n);
+  std::vector<double> vOld(3 * n), wOld(3 * n), vFull(3 * n);
   EssentialConstraints& bc = *shell.constraints;
+  // scratch: the free rotational velocities before the projection (constrained runs only).
+  std::vector<double> prescribed, scratch(bc.size() > 0 ? 3 * n : 0);
 
   // v ← v + h M⁻¹(f_ext − f_int), then the M-orthogonal projection onto the constraints sets
   // the constrained physical velocities exactly (the prescribed drive, no drift). Projecting
@@ -854,8 +855,7 @@ RunInfo runAnalysis(const Scene& scene, const ParticleModel& model, const RunOpt
   auto stepVelocities = [&](double h, double tNew) {
     vOld = state.v;
     wOld = state.omega;
-    accelerations(shell.mass, fext, mext, fint, mint, acc, alpha);
-    advanceVelocities(state, h, acc, alpha);
+    kickVelocities(shell.mass, fext, mext, fint, mint, h, state);
     if (bc.size() == 0) return 0.0;
     vFull = state.v;
     scratch = state.omega;
@@ -1031,6 +1031,9 @@ RunInfo runAnalysis(const Scene& scene, const ParticleModel& model, const RunOpt
   info.steps = nsteps;
   info.status = "complete";
   info.wallSeconds = wallBefore + elapsed();
+  // The loop's work arrays are not needed to write the results (fext, mext are: a checkpoint).
+  for (std::vector<double>* v : {&fint, &mint, &vOld, &wOld, &vFull, &fextOld, &mextOld, &scratch})
+    std::vector<double>().swap(*v);
   try {
     output.close(info, e);
   } catch (const WriteError& ex) {

@@ -63,4 +63,19 @@ void advanceVelocities(ShellState& state, double dt, const std::vector<double>& 
   }
 }
 
+void kickVelocities(const LumpedMass& mass, const std::vector<double>& fext,
+                    const std::vector<double>& mext, const std::vector<double>& fint,
+                    const std::vector<double>& mint, double dt, ShellState& state) {
+  const std::size_t n = mass.mass.size();
+#pragma omp parallel for schedule(static)
+  for (std::size_t i = 0; i < n; ++i) {
+    const double im = 1.0 / mass.mass[i], ij = 1.0 / mass.inertia[i];
+    for (int d = 0; d < 3; ++d) {
+      const std::size_t k = 3 * i + d;
+      state.v[k] += dt * ((fext[k] - fint[k]) * im);
+      state.omega[k] += dt * ((mext[k] - mint[k]) * ij);
+    }
+  }
+}
+
 }  // namespace shiprk

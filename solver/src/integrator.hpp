@@ -32,4 +32,10 @@ void accelerations(const LumpedMass& mass, const std::vector<double>& fext,
 void advanceVelocities(ShellState& state, double dt, const std::vector<double>& acc,
                        const std::vector<double>& angAcc);
 
+/// accelerations and advanceVelocities in one pass, without the acceleration arrays (48 B per
+/// particle): the same arithmetic, so the same bits.
+void kickVelocities(const LumpedMass& mass, const std::vector<double>& fext,
+                    const std::vector<double>& mext, const std::vector<double>& fint,
+                    const std::vector<double>& mint, double dt, ShellState& state);
+
 }  // namespace shiprk

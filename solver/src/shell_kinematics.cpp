@@ -225,7 +225,9 @@ ShellForces::ShellForces(const ParticleModel& model, const StressPoints& points,
       table.dNdEta.size() != table.N.size())
     throw Error("solver: stress-point shape function table does not match the stress points");
   const std::size_t nslots = table.particle.size();
-  slotMember_.resize(nslots);
+  slotMember_.particle = &table.particle;
+  slotMember_.memberOffset = &model.memberOffset;
+  slotMember_.rank.resize(nslots);
   pointMaterial_.resize(ns);
   pointThickness_.resize(ns);
   // The materials' models and failure criteria (registry), validated once here: the time loop
@@ -254,7 +256,11 @@ ShellForces::ShellForces(const ParticleModel& model, const StressPoints& points,
         throw Error("solver: stress point " + std::to_string(s) + " of component '" +
                     model.components[c].name + "' has neighbour particle " +
                     std::to_string(table.particle[j]) + " that is not a member of it");
-      slotMember_[j] = k;
+      const int rank = k - model.memberOffset[table.particle[j]];
+      if (rank > 255)
+        throw Error("solver: particle " + std::to_string(table.particle[j]) +
+                    " has more than 256 memberships");
+      slotMember_.rank[j] = static_cast<std::uint8_t>(rank);
     }
   }
   memberParticle_.resize(model.numMemberships());
@@ -269,7 +275,8 @@ ShellForces::ShellForces(const ParticleModel& model, const StressPoints& points,
   // Each quad cell's corners must be neighbours of its own stress point (true for ĉ > 1/√2):
   // their hourglass forces then go into the stress point's own slots, so the gather stays
   // race-free and in a fixed order.
-  cornerSlot_.assign(4 * ns, -1);
+  if (hourglassQ_ > 0.0 && hourglassVector_ == HourglassVector::kCellCorners)
+    cornerSlot_.assign(4 * ns, -1);
   if (!(hourglassQm_ >= 0.0 && hourglassQm_ <= 1.0))
     throw Error("solver.membrane_hourglass_coefficient: expected a number in [0, 1], got " +
                 std::to_string(hourglassQm_));
@@ -841,7 +848,7 @@ void ShellForces::evaluate(Mode mode, ShellState& state, double dt, std::vector<
           out[3 + d] += hgGamma_[j] * ml[d];
         }
       }
-    } else if (ok && cornerSlot_[4 * s] >= 0) {
+    } else if (ok && !cornerSlot_.empty() && cornerSlot_[4 * s] >= 0) {
       // Hourglass control (hourglass.hpp): corners in the mid-configuration corotational frame.
       const int* cs = &cornerSlot_[4 * s];
       double p[4][3], mean[3] = {0, 0, 0}, t = 0.0;

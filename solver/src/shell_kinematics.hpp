@@ -26,6 +26,7 @@
 // (ForceAssembly::kSlotBuffer, kept as the reference: docs/performance.md).
 #pragma once
 
+#include <cstdint>
 #include <vector>
 
 #include "erosion.hpp"
@@ -170,7 +171,16 @@ class ShellForces {
   const StressPoints& points_;
   const ShapeFunctionTable& table_;
   ThicknessRule rule_;
-  std::vector<int> slotMember_;     ///< per CSR slot
+  /// CSR slot → membership (into the model's fiber arrays): the slot's particle's first
+  /// membership plus a one-byte rank per slot (a per-slot int was 63 B per particle on the
+  /// warship).
+  struct SlotMemberships {
+    const std::vector<int>* particle = nullptr;      ///< the table's slot → particle
+    const std::vector<int>* memberOffset = nullptr;  ///< the model's particle → memberships
+    std::vector<std::uint8_t> rank;                  ///< per slot
+    int operator[](std::size_t j) const { return (*memberOffset)[(*particle)[j]] + rank[j]; }
+  };
+  SlotMemberships slotMember_;
   std::vector<int> pointMaterial_;  ///< per stress point
   /// Per material of the model: its model and failure criterion from the registry.
   struct MaterialRuntime {
