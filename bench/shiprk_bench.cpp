@@ -19,6 +19,7 @@
 //   --no-vci     plates without the integration correction (solver.integration_correction:
 //                false, as the warship scene runs): the same step cost, a set-up without the VCI
 //                solve, so that 160 000 and 640 000 particles fit in minutes
+//   --repeat N   --ab: N old/new pairs per thread count (the summary takes each one's fastest)
 //   --ab         A/B: every model and thread count twice, the force assembly of before (the
 //                per-slot buffer, ForceAssembly::kSlotBuffer: "[old]") and the new one (kDirect:
 //                "[new]"), back to back in this process; prints new/old, both speed-ups, both
@@ -258,7 +259,7 @@ int main(int argc, char** argv) {
   bool phasesOnly = false, plateVci = true, ab = false;
   shiprk::VciSolver vciSolver = shiprk::VciSolver::kTwoLevel;
   std::vector<int> plate41, threadList = {1, 2}, sidesArg;
-  int forcedSteps = 0;
+  int forcedSteps = 0, repeat = 1;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--quick") {
@@ -301,11 +302,14 @@ int main(int argc, char** argv) {
       plates = false;
     } else if (a == "--ab") {
       ab = true;
+    } else if (a == "--repeat" && i + 1 < argc) {
+      repeat = std::max(1, std::atoi(argv[++i]));
     } else {
-      std::fprintf(stderr,
-                   "usage: shiprk_bench [--quick] [--huge] [--cabin] [--warship] [--plate41 "
-                   "SIDE ...] [--phases] [--threads 1,2] [--steps N] [--no-plates] [--sides "
-                   "100,200] [--phases-only] [--vci-solver twolevel|cg] [--no-vci] [--ab]\n");
+      std::fprintf(
+          stderr,
+          "usage: shiprk_bench [--quick] [--huge] [--cabin] [--warship] [--plate41 "
+          "SIDE ...] [--phases] [--threads 1,2] [--steps N] [--no-plates] [--sides "
+          "100,200] [--phases-only] [--vci-solver twolevel|cg] [--no-vci] [--ab] [--repeat N]\n");
       return 2;
     }
   }
@@ -371,55 +375,56 @@ int main(int argc, char** argv) {
       if (ab) kernels = {0, 1};
       double base[2] = {0.0, 0.0};
       for (const int threads : threadList)
-        for (const int kernel : kernels) {
-          shiprk::setDefaultForceAssembly(kernel == 0 ? shiprk::ForceAssembly::kSlotBuffer
-                                                      : shiprk::ForceAssembly::kDirect);
-          const Row r = runOnce(c.scene, model, threads, steps, dt, dir.string());
-          static Row oldRow;
-          const int k = std::max(kernel, 0);
-          if (threads == threadList.front()) base[k] = r.us;
-          const std::string name = c.name + (kernel == 0 ? "[old]" : kernel == 1 ? "[new]" : "");
-          std::printf(
-              "%-24s %9zu %9zu %2d %3d %5ld %8.2f %8.3f %8.2f %8.0f %7.0f %9.3e %9.3e %6.2f "
-              "%6.1f",
-              name.c_str(), n, model.numCells(), c.scene.solver.thicknessPoints, threads, r.steps,
-              r.wall, r.us, r.setup, r.peakMiB, r.bytesPerParticle, r.dt, r.elementBound,
-              r.elementBound > 0 ? r.dt / r.elementBound : 0.0, r.yielded);
-          Done d{c.name,
-                 threads,
-                 r.us,
-                 r.setup,
-                 r.bytesPerParticle,
-                 threads == threadList.front() ? 1.0 : base[k] / r.us,
-                 kernel};
-          if (kernel == 1) {
-            d.identical = r.displacement == oldRow.displacement &&
-                          r.internalEnergy == oldRow.internalEnergy && r.dt == oldRow.dt;
-            for (std::size_t i = 0; i < r.displacement.size() && i < oldRow.displacement.size();
-                 ++i)
-              d.maxDifference =
-                  std::max(d.maxDifference, std::fabs(r.displacement[i] - oldRow.displacement[i]));
+        for (int rep = 0; rep < repeat; ++rep)
+          for (const int kernel : kernels) {
+            shiprk::setDefaultForceAssembly(kernel == 0 ? shiprk::ForceAssembly::kSlotBuffer
+                                                        : shiprk::ForceAssembly::kDirect);
+            const Row r = runOnce(c.scene, model, threads, steps, dt, dir.string());
+            static Row oldRow;
+            const int k = std::max(kernel, 0);
+            if (threads == threadList.front() && (rep == 0 || r.us < base[k])) base[k] = r.us;
+            const std::string name = c.name + (kernel == 0 ? "[old]" : kernel == 1 ? "[new]" : "");
+            std::printf(
+                "%-24s %9zu %9zu %2d %3d %5ld %8.2f %8.3f %8.2f %8.0f %7.0f %9.3e %9.3e %6.2f "
+                "%6.1f",
+                name.c_str(), n, model.numCells(), c.scene.solver.thicknessPoints, threads, r.steps,
+                r.wall, r.us, r.setup, r.peakMiB, r.bytesPerParticle, r.dt, r.elementBound,
+                r.elementBound > 0 ? r.dt / r.elementBound : 0.0, r.yielded);
+            Done d{c.name,
+                   threads,
+                   r.us,
+                   r.setup,
+                   r.bytesPerParticle,
+                   threads == threadList.front() ? 1.0 : base[k] / r.us,
+                   kernel};
+            if (kernel == 1) {
+              d.identical = r.displacement == oldRow.displacement &&
+                            r.internalEnergy == oldRow.internalEnergy && r.dt == oldRow.dt;
+              for (std::size_t i = 0; i < r.displacement.size() && i < oldRow.displacement.size();
+                   ++i)
+                d.maxDifference = std::max(d.maxDifference,
+                                           std::fabs(r.displacement[i] - oldRow.displacement[i]));
+            }
+            if (kernel == 0) oldRow = r;
+            done.push_back(d);
+            if (threads == threadList.front())
+              std::printf(" mesh %.1f s, stable %.3e s", meshSeconds, r.stable);
+            else
+              std::printf(" speed-up %.2fx", base[k] / r.us);
+            if (kernel == 1)
+              std::printf(", new/old %.3f, %s", r.us / oldRow.us,
+                          d.identical ? "results identical to old" : "RESULTS DIFFER from old");
+            std::printf("\n");
+            std::printf(
+                "  memory %s, %d thread%s: B/particle above the run's start + model: set-up peak "
+                "%.0f, "
+                "at the loop's start %.0f, run peak %.0f\n",
+                c.name.c_str(), threads, threads > 1 ? "s" : "",
+                ((r.setupHwmKiB - r.rss0KiB) * 1024.0 + modelBytes(model)) / n,
+                ((r.setupRssKiB - r.rss0KiB) * 1024.0 + modelBytes(model)) / n,
+                ((r.hwmKiB - r.rss0KiB) * 1024.0 + modelBytes(model)) / n);
+            std::fflush(stdout);
           }
-          if (kernel == 0) oldRow = r;
-          done.push_back(d);
-          if (threads == threadList.front())
-            std::printf(" mesh %.1f s, stable %.3e s", meshSeconds, r.stable);
-          else
-            std::printf(" speed-up %.2fx", base[k] / r.us);
-          if (kernel == 1)
-            std::printf(", new/old %.3f, %s", r.us / oldRow.us,
-                        d.identical ? "results identical to old" : "RESULTS DIFFER from old");
-          std::printf("\n");
-          std::printf(
-              "  memory %s, %d thread%s: B/particle above the run's start + model: set-up peak "
-              "%.0f, "
-              "at the loop's start %.0f, run peak %.0f\n",
-              c.name.c_str(), threads, threads > 1 ? "s" : "",
-              ((r.setupHwmKiB - r.rss0KiB) * 1024.0 + modelBytes(model)) / n,
-              ((r.setupRssKiB - r.rss0KiB) * 1024.0 + modelBytes(model)) / n,
-              ((r.hwmKiB - r.rss0KiB) * 1024.0 + modelBytes(model)) / n);
-          std::fflush(stdout);
-        }
     } catch (const std::exception& e) {
       std::printf("%-24s failed: %s\n", c.name.c_str(), e.what());
       std::fflush(stdout);
@@ -429,28 +434,44 @@ int main(int argc, char** argv) {
 
   // The performance targets against what this run measured, with the gap where one is missed.
   const auto verdict = [](bool met) { return met ? "met" : "MISSED"; };
-  // --ab: per model and thread count, new against old in this run.
-  for (const Done& d : done) {
-    if (d.kernel != 1) continue;
-    const Done* o = nullptr;
+  // --ab: per model and thread count, new against old in this run; with --repeat the fastest
+  // run of each (the least disturbed by other load), the speed-ups from those.
+  auto best = [&](const std::string& name, int kernel, int threads) {
+    const Done* b = nullptr;
     for (const Done& e : done)
-      if (e.kernel == 0 && e.name == d.name && e.threads == d.threads) o = &e;
-    if (!o) continue;
+      if (e.kernel == kernel && e.name == name && e.threads == threads && (!b || e.us < b->us))
+        b = &e;
+    return b;
+  };
+  for (std::size_t i = 0; i < done.size(); ++i) {
+    const Done& d = done[i];
+    if (d.kernel != 1 || best(d.name, 1, d.threads) != &d) continue;
+    const Done* o = best(d.name, 0, d.threads);
+    const Done* o1 = best(d.name, 0, threadList.front());
+    const Done* n1 = best(d.name, 1, threadList.front());
+    if (!o || !o1 || !n1) continue;
+    bool identical = true;
+    double maxDifference = 0.0;
+    for (const Done& e : done)
+      if (e.kernel == 1 && e.name == d.name) {
+        identical = identical && e.identical;
+        maxDifference = std::max(maxDifference, e.maxDifference);
+      }
+    const double ratio = d.us / o->us, sOld = o1->us / o->us, sNew = n1->us / d.us;
     std::printf(
-        "ab %s, %d thread%s: old %.3f us, new %.3f us per particle-step, new/old %.3f%s; "
-        "speed-up over 1 thread old %.2fx, new %.2fx%s; B/particle old %.0f, new %.0f (%s); "
-        "results %s (max |du| %.3g m)\n",
-        d.name.c_str(), d.threads, d.threads > 1 ? "s" : "", o->us, d.us, d.us / o->us,
-        d.threads == 1
-            ? (d.us / o->us <= 0.55 ? " against <= 0.55: met" : " against <= 0.55: MISSED")
-            : "",
-        o->speedup, d.speedup,
-        d.threads == 2 ? (d.speedup >= 1.85 ? " (new against >= 1.85x: met)"
-                                            : " (new against >= 1.85x: MISSED)")
+        "ab %s, %d thread%s (best of %d): old %.3f us, new %.3f us per particle-step, new/old "
+        "%.3f%s; speed-up over 1 thread old %.2fx, new %.2fx%s; B/particle old %.0f, new %.0f "
+        "(%s); results %s (max |du| %.3g m)\n",
+        d.name.c_str(), d.threads, d.threads > 1 ? "s" : "", repeat, o->us, d.us, ratio,
+        d.threads == 1 ? (ratio <= 0.55 ? " against <= 0.55: met" : " against <= 0.55: MISSED")
                        : "",
+        sOld, sNew,
+        d.threads == 2
+            ? (sNew >= 1.85 ? " (new against >= 1.85x: met)" : " (new against >= 1.85x: MISSED)")
+            : "",
         o->bytes, d.bytes,
         d.bytes <= 2048.0 ? "new against <= 2048: met" : "new against <= 2048: MISSED",
-        d.identical ? "bit-identical" : "DIFFER", d.maxDifference);
+        identical ? "bit-identical in every pair" : "DIFFER", maxDifference);
   }
   for (const Done& d : done) {
     if (d.name.rfind("warship", 0) != 0 || d.kernel == 0) continue;

@@ -23,6 +23,10 @@ namespace {
 
 std::atomic<ForceAssembly> gDefaultAssembly{ForceAssembly::kDirect};
 
+/// Two doubles in one SSE2 register (GCC/Clang vector extension): element-wise arithmetic, so a
+/// pair of running sums kept in one gives the bits of the two scalar sums.
+typedef double Vec2 __attribute__((vector_size(16)));
+
 /// Ints per block in ShellForces::tailNext_: one cache line, so that the blocks' counters do not
 /// share one.
 constexpr int kCounterStride = 16;
@@ -622,15 +626,42 @@ void ShellForces::evaluate(Mode mode, ShellState& state, double dt, std::vector<
     // This point's 6 force and moment contributions per neighbour slot.
     double* const slots =
         reference ? buffer_.data() + 6 * b : scratch_.data() + scratchRows * (s / chunk);
-    // Lamina sums (current, mid and velocity), each a 3-vector.
-    double a1[3] = {0, 0, 0}, a2[3] = {0, 0, 0};                       // Σ N,ξ x_I, Σ N,η x_I
-    double b1[3] = {0, 0, 0}, b2[3] = {0, 0, 0}, c0[3] = {0, 0, 0};    // fiber terms (h/2 y)
-    double bm1[3] = {0, 0, 0}, bm2[3] = {0, 0, 0}, cm[3] = {0, 0, 0};  // with y^{n+1/2}
-    double va1[3] = {0, 0, 0}, va2[3] = {0, 0, 0};
-    double vb1[3] = {0, 0, 0}, vb2[3] = {0, 0, 0}, vc[3] = {0, 0, 0};
-    for (int j = b; j < e; ++j) {
+    // Lamina sums (current, mid and velocity), each a 3-vector: the ξ and η sums of a quantity
+    // as the two lanes of one vector ({Σ N,ξ x_I, Σ N,η x_I}, ...), so that each line below is
+    // one vector multiply-add, lane by lane the same arithmetic as the scalar sums.
+    Vec2 A[3] = {}, B[3] = {}, Bm[3] = {}, Va[3] = {}, Vb[3] = {};
+    double c0[3] = {0, 0, 0}, cm[3] = {0, 0, 0}, vc[3] = {0, 0, 0};  // Σ N (h/2 y), ...
+    if (reference) {
+      // The scalar sums of before (the reference kernel: shiprk_bench --ab), the same bits.
+      double a1[3] = {0, 0, 0}, a2[3] = {0, 0, 0}, b1[3] = {0, 0, 0}, b2[3] = {0, 0, 0};
+      double bm1[3] = {0, 0, 0}, bm2[3] = {0, 0, 0}, va1[3] = {0, 0, 0}, va2[3] = {0, 0, 0};
+      double vb1[3] = {0, 0, 0}, vb2[3] = {0, 0, 0};
+      for (int j = b; j < e; ++j) {
+        const int I = table_.particle[j], k = slotMember_[j];
+        const double N = table_.N[j], Nx = table_.dNdXi[j], Ny = table_.dNdEta[j];
+        const double hh = 0.5 * model_.memberThickness[k];
+        double ym[3], w[3];
+        for (int d = 0; d < 3; ++d) ym[d] = 0.5 * (Y[3 * k + d] + Yp[3 * k + d]);
+        cross(&W[3 * I], ym, w);
+        for (int d = 0; d < 3; ++d) {
+          const double xi = X[3 * I + d], yi = hh * Y[3 * k + d], ymi = hh * ym[d];
+          const double vi = Vel[3 * I + d], wi = hh * w[d];
+          a1[d] += Nx * xi, a2[d] += Ny * xi;
+          b1[d] += Nx * yi, b2[d] += Ny * yi, c0[d] += N * yi;
+          bm1[d] += Nx * ymi, bm2[d] += Ny * ymi, cm[d] += N * ymi;
+          va1[d] += Nx * vi, va2[d] += Ny * vi;
+          vb1[d] += Nx * wi, vb2[d] += Ny * wi, vc[d] += N * wi;
+        }
+      }
+      for (int d = 0; d < 3; ++d) {
+        A[d] = Vec2{a1[d], a2[d]}, B[d] = Vec2{b1[d], b2[d]}, Bm[d] = Vec2{bm1[d], bm2[d]};
+        Va[d] = Vec2{va1[d], va2[d]}, Vb[d] = Vec2{vb1[d], vb2[d]};
+      }
+    }
+    for (int j = reference ? e : b; j < e; ++j) {
       const int I = table_.particle[j], k = slotMember_[j];
-      const double N = table_.N[j], Nx = table_.dNdXi[j], Ny = table_.dNdEta[j];
+      const double N = table_.N[j];
+      const Vec2 Nd = {table_.dNdXi[j], table_.dNdEta[j]};
       const double hh = 0.5 * model_.memberThickness[k];
       double ym[3], w[3];
       for (int d = 0; d < 3; ++d) ym[d] = 0.5 * (Y[3 * k + d] + Yp[3 * k + d]);
@@ -638,12 +669,20 @@ void ShellForces::evaluate(Mode mode, ShellState& state, double dt, std::vector<
       for (int d = 0; d < 3; ++d) {
         const double xi = X[3 * I + d], yi = hh * Y[3 * k + d], ymi = hh * ym[d];
         const double vi = Vel[3 * I + d], wi = hh * w[d];
-        a1[d] += Nx * xi, a2[d] += Ny * xi;
-        b1[d] += Nx * yi, b2[d] += Ny * yi, c0[d] += N * yi;
-        bm1[d] += Nx * ymi, bm2[d] += Ny * ymi, cm[d] += N * ymi;
-        va1[d] += Nx * vi, va2[d] += Ny * vi;
-        vb1[d] += Nx * wi, vb2[d] += Ny * wi, vc[d] += N * wi;
+        A[d] += Nd * xi;
+        B[d] += Nd * yi, c0[d] += N * yi;
+        Bm[d] += Nd * ymi, cm[d] += N * ymi;
+        Va[d] += Nd * vi;
+        Vb[d] += Nd * wi, vc[d] += N * wi;
       }
+    }
+    double a1[3], a2[3], b1[3], b2[3], bm1[3], bm2[3], va1[3], va2[3], vb1[3], vb2[3];
+    for (int d = 0; d < 3; ++d) {
+      a1[d] = A[d][0], a2[d] = A[d][1];
+      b1[d] = B[d][0], b2[d] = B[d][1];
+      bm1[d] = Bm[d][0], bm2[d] = Bm[d][1];
+      va1[d] = Va[d][0], va2[d] = Va[d][1];
+      vb1[d] = Vb[d][0], vb2[d] = Vb[d][1];
     }
     double am1[3], am2[3];
     const double half = linear ? 0.0 : 0.5 * dt;
