@@ -40,6 +40,7 @@
 // same spacing.
 #include <malloc.h>
 #include <omp.h>
+#include <sys/resource.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -86,6 +87,12 @@ double procStatusKiB(const char* key) {
   return 0.0;
 }
 
+double processCpuSeconds() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return u.ru_utime.tv_sec + u.ru_stime.tv_sec + 1e-6 * (u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+}
+
 void resetPeakRss() {
   std::ofstream f("/proc/self/clear_refs");
   f << "5";
@@ -124,6 +131,10 @@ struct Case {
 
 struct Row {
   double setup = 0, loop = 0, wall = 0, us = 0, peakMiB = 0, bytesPerParticle = 0;
+  /// The same interval's CPU time of the process (user + system) per particle-step and thread:
+  /// on a loaded machine the one-thread cost that counts (it leaves out the time the process
+  /// waits for a core; two threads' includes their spinning at barriers).
+  double cpuUs = 0;
   double dt = 0, stable = 0, elementBound = 0, yielded = 0;
   double setupHwmKiB = 0, setupRssKiB = 0, rss0KiB = 0, hwmKiB = 0;
   long steps = 0;
@@ -145,7 +156,7 @@ Row runOnce(const shiprk::Scene& base, const shiprk::ParticleModel& model, int t
   Clock::time_point t0;
   double first = -1.0;
   long stepFirst = -1, stepLast = -1;
-  double timeFirst = 0.0, timeLast = 0.0;
+  double timeFirst = 0.0, timeLast = 0.0, cpuFirst = 0.0, cpuLast = 0.0;
   opt.progress = [&](const std::string& line) {
     if (first < 0.0) {
       first = since(t0);
@@ -158,8 +169,9 @@ Row runOnce(const shiprk::Scene& base, const shiprk::ParticleModel& model, int t
       // written at its two ends.
       const long step = std::atol(line.c_str() + 5);
       const double now = since(t0);
-      if (stepFirst < 0) stepFirst = step, timeFirst = now;
-      stepLast = step, timeLast = now;
+      const double cpu = processCpuSeconds();
+      if (stepFirst < 0) stepFirst = step, timeFirst = now, cpuFirst = cpu;
+      stepLast = step, timeLast = now, cpuLast = cpu;
     }
     const char* key = "element bound \xce\x94/c ";
     const auto p = line.find(key);
@@ -179,6 +191,10 @@ Row runOnce(const shiprk::Scene& base, const shiprk::ParticleModel& model, int t
   row.steps = info.steps;
   row.dt = info.timeStep;
   row.stable = info.stableTimeStep;
+  row.cpuUs = stepLast > stepFirst
+                  ? 1e6 * (cpuLast - cpuFirst) /
+                        (static_cast<double>(stepLast - stepFirst) * model.numParticles() * threads)
+                  : 0.0;
   row.us = stepLast > stepFirst
                ? 1e6 * (timeLast - timeFirst) /
                      (static_cast<double>(stepLast - stepFirst) * model.numParticles())
@@ -346,6 +362,7 @@ int main(int argc, char** argv) {
     int kernel = -1;        ///< --ab: 0 old (slot buffer), 1 new (direct); −1 the default
     bool identical = true;  ///< --ab, new: the same last frame and energies as old
     double maxDifference = 0.0;
+    double cpuUs = 0.0;  ///< Row::cpuUs
   };
   std::vector<Done> done;
   for (Case& c : cases) {
@@ -397,6 +414,7 @@ int main(int argc, char** argv) {
                    r.bytesPerParticle,
                    threads == threadList.front() ? 1.0 : base[k] / r.us,
                    kernel};
+            d.cpuUs = r.cpuUs;
             if (kernel == 1) {
               d.identical = r.displacement == oldRow.displacement &&
                             r.internalEnergy == oldRow.internalEnergy && r.dt == oldRow.dt;
@@ -411,6 +429,7 @@ int main(int argc, char** argv) {
               std::printf(" mesh %.1f s, stable %.3e s", meshSeconds, r.stable);
             else
               std::printf(" speed-up %.2fx", base[k] / r.us);
+            std::printf(", cpu %.3f us/p/st/thread", r.cpuUs);
             if (kernel == 1)
               std::printf(", new/old %.3f, %s", r.us / oldRow.us,
                           d.identical ? "results identical to old" : "RESULTS DIFFER from old");
@@ -458,6 +477,17 @@ int main(int argc, char** argv) {
         maxDifference = std::max(maxDifference, e.maxDifference);
       }
     const double ratio = d.us / o->us, sOld = o1->us / o->us, sNew = n1->us / d.us;
+    double cpuOld = 0.0, cpuNew = 0.0;  // the least CPU time of each (the least disturbed)
+    for (const Done& e : done)
+      if (e.name == d.name && e.threads == d.threads && e.cpuUs > 0.0 && e.kernel >= 0) {
+        double& c = e.kernel == 0 ? cpuOld : cpuNew;
+        if (c == 0.0 || e.cpuUs < c) c = e.cpuUs;
+      }
+    std::printf(
+        "ab %s, %d thread%s: CPU time per particle-step and thread old %.3f us, new %.3f us, "
+        "new/old %.3f\n",
+        d.name.c_str(), d.threads, d.threads > 1 ? "s" : "", cpuOld, cpuNew,
+        cpuOld > 0.0 ? cpuNew / cpuOld : 0.0);
     std::printf(
         "ab %s, %d thread%s (best of %d): old %.3f us, new %.3f us per particle-step, new/old "
         "%.3f%s; speed-up over 1 thread old %.2fx, new %.2fx%s; B/particle old %.0f, new %.0f "

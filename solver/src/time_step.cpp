@@ -8,6 +8,8 @@
 #include <cstdint>
 #include <vector>
 
+#include "linear_static.hpp"
+
 namespace shiprk {
 
 namespace {
@@ -258,6 +260,53 @@ StableStep estimateStableStep(ShellForces& forces, LumpedMass& mass, const Parti
     first = false;
   }
   return r;
+}
+
+GershgorinBound gershgorinStableStep(ShellForces& forces, const LumpedMass& mass,
+                                     const ShapeFunctionTable& stressTable) {
+  const std::size_t n = mass.mass.size();
+  const ParticleColouring c = colourCoupledParticles(stressTable, n);
+  std::vector<std::vector<int>> members(c.numColours);
+  for (std::size_t i = 0; i < n; ++i) members[c.colour[i]].push_back(static_cast<int>(i));
+  // 1/√m per dof: translations the mass, rotations the (scaled) inertia.
+  std::vector<double> rootInv(6 * n);
+  for (std::size_t i = 0; i < n; ++i)
+    for (int r = 0; r < 6; ++r) {
+      const double m = r < 3 ? mass.mass[i] : mass.inertia[i];
+      rootInv[6 * i + r] = m > 0.0 ? 1.0 / std::sqrt(m) : 0.0;
+    }
+  std::vector<double> rowSum(6 * n, 0.0), du(3 * n, 0.0), dth(3 * n, 0.0), f, m;
+  GershgorinBound g;
+  for (int col = 0; col < c.numColours; ++col)
+    for (int k = 0; k < 6; ++k) {
+      std::fill(du.begin(), du.end(), 0.0);
+      std::fill(dth.begin(), dth.end(), 0.0);
+      for (const int i : members[col]) (k < 3 ? du : dth)[3 * i + k % 3] = 1.0;
+      forces.applyStiffness(du, dth, f, m);
+      ++g.products;
+      // Row 6J + r gets |K(6J+r, 6I+k)| from the one particle I of this colour coupled to J.
+#pragma omp parallel for schedule(static)
+      for (std::size_t J = 0; J < n; ++J)
+        for (int a = c.offset[J]; a < c.offset[J + 1]; ++a) {
+          const int I = c.coupled[a];
+          if (c.colour[I] != col) continue;
+          const double column = rootInv[6 * I + k];
+          for (int r = 0; r < 6; ++r) {
+            const double v = r < 3 ? f[3 * J + r] : m[3 * J + r - 3];
+            rowSum[6 * J + r] += std::fabs(v) * rootInv[6 * J + r] * column;
+          }
+          break;  // the colouring leaves J at most one coupled particle of this colour
+        }
+    }
+  double lambda = 0.0;
+  for (std::size_t q = 0; q < rowSum.size(); ++q)
+    if (rowSum[q] > lambda) {
+      lambda = rowSum[q];
+      g.limitingParticle = static_cast<long>(q / 6);
+    }
+  g.omegaMax = std::sqrt(lambda);
+  g.critical = g.omegaMax > 0.0 ? 2.0 / g.omegaMax : 0.0;
+  return g;
 }
 
 }  // namespace shiprk

@@ -63,4 +63,22 @@ StableStep estimateStableStep(ShellForces& forces, LumpedMass& mass, const Parti
                               int iterations = 40, double rotationalMargin = 1.0,
                               double referenceOmega = 0.0, double tolerance = kStableStepTolerance);
 
+/// A guaranteed upper bound of ω_max² = λ_max(M⁻¹K) without Lanczos' start-vector assumption:
+/// Gershgorin's theorem on B = M^{-1/2} K M^{-1/2}, λ_max ≤ max_i Σ_j |K_ij| / √(m_i m_j) (m the
+/// lumped mass or the current, scaled, rotational inertia of each dof). The rows of K come from
+/// products with the linear operator on probe vectors, one per colour of the distance-2
+/// colouring of the particles (colourCoupledParticles) and unknown direction: 6 × colours
+/// products, against the ~20 of the Lanczos estimate, and a bound that is typically well above
+/// λ_max (the row sums add the couplings' magnitudes). A check of the Lanczos estimate
+/// (ω_max ≤ omegaMax), or a conservative fallback: critical = 2 / omegaMax ≤ the true limit.
+/// The sums run row by row in a fixed order: 1 and 2 threads give the same bits.
+struct GershgorinBound {
+  double omegaMax = 0.0;       ///< √(largest row sum) [rad/s], ≥ the true ω_max
+  double critical = 0.0;       ///< 2 / omegaMax [s]
+  int products = 0;            ///< products with K (6 × colours)
+  long limitingParticle = -1;  ///< the particle of the largest row
+};
+GershgorinBound gershgorinStableStep(ShellForces& forces, const LumpedMass& mass,
+                                     const ShapeFunctionTable& stressTable);
+
 }  // namespace shiprk

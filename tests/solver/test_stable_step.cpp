@@ -157,6 +157,39 @@ TEST(StableStep, LanczosBoundIsAboveTheDenseEigenvalueAndWithinOnePercent) {
     }
 }
 
+// The Gershgorin bound (gershgorinStableStep) is above the dense λ_max and the Lanczos estimate
+// on the same models and mass (scaled inertia included), needs 6 products per colour, and is
+// the same bits on 1 and 2 threads. How loose it is gets printed.
+TEST(StableStep, GershgorinBoundIsAboveTheDenseEigenvalueAndTheLanczosEstimate) {
+  const Material mat = elasticSteel();
+  const ParticleModel models[] = {makePlateModel(6, 6, 1.0, 1.0, 0.02, mat, 0.2, 3),
+                                  makeCylinderPatch(7, 5, 0.5, 0.6, 0.5, 0.2, mat, 0.03)};
+  const int threadsBefore = omp_get_max_threads();
+  for (const ParticleModel& model : models)
+    for (const double margin : {0.0, 2.0}) {
+      const Scene sc = plainScene(margin > 0.0, margin > 0.0 ? margin : 1.0);
+      ShellModel shell(sc, model);
+      const StableStep st = estimate(sc, shell);
+      const Dense d = denseEigenvalues(*shell.forces, shell.mass);
+      omp_set_num_threads(1);
+      const GershgorinBound g = gershgorinStableStep(*shell.forces, shell.mass, shell.stressTable);
+      omp_set_num_threads(2);
+      const GershgorinBound g2 = gershgorinStableStep(*shell.forces, shell.mass, shell.stressTable);
+      std::printf(
+          "Gershgorin omega %.6e, Lanczos %.6e, dense %.6e: bound / dense %.3f (lambda %.3f), %d "
+          "products, limiting particle %ld\n",
+          g.omegaMax, st.omegaMax, std::sqrt(d.full), g.omegaMax / std::sqrt(d.full),
+          g.omegaMax * g.omegaMax / d.full, g.products, g.limitingParticle);
+      EXPECT_GE(g.omegaMax * g.omegaMax, d.full * (1.0 - 1e-12));
+      EXPECT_GE(g.omegaMax, st.omegaMax);
+      EXPECT_EQ(g.products % 6, 0);
+      EXPECT_NEAR(g.critical, 2.0 / g.omegaMax, 0.0);
+      EXPECT_EQ(g.omegaMax, g2.omegaMax);
+      EXPECT_EQ(g.limitingParticle, g2.limitingParticle);
+    }
+  omp_set_num_threads(threadsBefore);
+}
+
 // A stiffness that is not positive (the folded plate at 10°, dense smallest eigenvalue
 // negative) is found: the negative Ritz value (a Rayleigh quotient, so not below the smallest
 // eigenvalue) and the particle of its Ritz vector, where the two sides are within a support radius;
