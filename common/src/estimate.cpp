@@ -21,16 +21,17 @@ namespace {
 
 constexpr std::uint64_t kDouble = 8, kInt = 4;
 
-// Per particle: x, v, ω of the state and of the force operator's linear reference state
-// (ShellForces::linearState_) (18); the integrator's internal and external force and moment,
-// the previous external ones, acceleration, angular acceleration, old and full-step velocity
-// and angular velocity, scratch (12 × 3); lumped mass and rotational inertia, and their
-// inverses in the constraints (4); the output frame's displacement, velocity and work vectors
-// and particle ε_p (10).
-constexpr std::uint64_t kParticleDoubles = 18 + 36 + 4 + 10;
-// Per membership: current and previous fiber in the state and the linear state (12) and the
-// fiber of an output frame (3); plus the membership → particle map of the force operator.
-constexpr std::uint64_t kMembershipDoubles = 15;
+// Per particle: x, v, ω of the state and x of the force operator's linear reference state
+// (ShellForces::linearState_) (12); the integrator's internal and external force and moment,
+// the previous external ones, old and full-step velocity and angular velocity, the scratch of
+// constrained runs (10 × 3); lumped mass and rotational inertia, and their inverses in the
+// constraints (4); the output frame's displacement, velocity and work vectors and particle ε_p
+// (10).
+constexpr std::uint64_t kParticleDoubles = 12 + 30 + 4 + 10;
+// Per membership: current and previous fiber in the state (6; the linear state reads the
+// model's) and the fiber of an output frame (3); plus the membership → particle map of the
+// force operator.
+constexpr std::uint64_t kMembershipDoubles = 9;
 // Per stress point: centroid, weight, spacing, the three lamina axes (StressPoints, 14); the
 // hourglass resultants in the state and linear state (10), the per-point work, plastic work,
 // hourglass work and hourglass stiffnesses of the force operator (6), the five cell fields of
@@ -44,9 +45,10 @@ constexpr std::uint64_t kMaterialStateCopies = 2;
 // ∂N/∂ξ, ∂N/∂η (28 B), and 20 B the neighbour search leaves resident (its per-query lists,
 // freed to the allocator, not to the system): 48 B measured on the cabin (308 000 slots).
 constexpr std::uint64_t kStressSlotBytes = 28 + 20;
-// Per slot of the force operator: its gather buffer (force and moment, 6 doubles), the slot's
-// membership and gather order (2 ints) and the hourglass vector (1 double).
-constexpr std::uint64_t kForceSlotBytes = 6 * kDouble + 2 * kInt + kDouble;
+// Per slot of the force operator: the slot's membership rank (1 byte) and the hourglass vector
+// (1 double). (The per-slot force buffer and gather order of before, 6 doubles and an int, are
+// gone: shell_kinematics.hpp, ForceAssembly.)
+constexpr std::uint64_t kForceSlotBytes = 1 + kDouble;
 // Per particle-table slot: neighbour index and N.
 constexpr std::uint64_t kParticleSlotBytes = kInt + kDouble;
 // VCI set-up (integration_correction.cpp), per stress-point slot: the rotations R (4
