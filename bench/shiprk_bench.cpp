@@ -429,7 +429,7 @@ int main(int argc, char** argv) {
               std::printf(" mesh %.1f s, stable %.3e s", meshSeconds, r.stable);
             else
               std::printf(" speed-up %.2fx", base[k] / r.us);
-            std::printf(", cpu %.3f us/p/st/thread", r.cpuUs);
+            if (r.cpuUs > 0.0) std::printf(", cpu %.3f us/p/st/thread", r.cpuUs);
             if (kernel == 1)
               std::printf(", new/old %.3f, %s", r.us / oldRow.us,
                           d.identical ? "results identical to old" : "RESULTS DIFFER from old");
@@ -483,11 +483,12 @@ int main(int argc, char** argv) {
         double& c = e.kernel == 0 ? cpuOld : cpuNew;
         if (c == 0.0 || e.cpuUs < c) c = e.cpuUs;
       }
-    std::printf(
-        "ab %s, %d thread%s: CPU time per particle-step and thread old %.3f us, new %.3f us, "
-        "new/old %.3f\n",
-        d.name.c_str(), d.threads, d.threads > 1 ? "s" : "", cpuOld, cpuNew,
-        cpuOld > 0.0 ? cpuNew / cpuOld : 0.0);
+    if (cpuOld > 0.0 && cpuNew > 0.0)
+      std::printf(
+          "ab %s, %d thread%s: CPU time per particle-step and thread old %.3f us, new %.3f us, "
+          "new/old %.3f\n",
+          d.name.c_str(), d.threads, d.threads > 1 ? "s" : "", cpuOld, cpuNew,
+          cpuOld > 0.0 ? cpuNew / cpuOld : 0.0);
     std::printf(
         "ab %s, %d thread%s (best of %d): old %.3f us, new %.3f us per particle-step, new/old "
         "%.3f%s; speed-up over 1 thread old %.2fx, new %.2fx%s; B/particle old %.0f, new %.0f "
@@ -505,6 +506,7 @@ int main(int argc, char** argv) {
   }
   for (const Done& d : done) {
     if (d.name.rfind("warship", 0) != 0 || d.kernel == 0) continue;
+    if (best(d.name, d.kernel, d.threads) != &d) continue;  // --repeat: the fastest run
     if (d.threads == 1)
       std::printf(
           "target %s, 1 thread: %.3f us/particle/step against <= 1.0 (stretch 0.6): %s, %+.0f%%; "
