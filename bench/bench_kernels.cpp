@@ -1,6 +1,9 @@
 // Google Benchmark micro-benchmarks of the solver's hot kernels:
 //   - ShellForces::update: strain rate, return map and internal force over all stress points
-//     (one explicit step's force evaluation), elastic and plastic, per particle;
+//     (one explicit step's force evaluation), elastic and plastic, per particle; the third
+//     argument the assembly (0 the per-slot buffer of before, ForceAssembly::kSlotBuffer, with
+//     the scalar sums; 1 the direct one): Google Benchmark's CPU time is the A/B on a loaded
+//     machine;
 //   - returnMap on one thickness point, elastic and plastic.
 //
 //   build/bench/bench_kernels [--benchmark_filter=...]
@@ -38,6 +41,8 @@ void internalForce(benchmark::State& st, bool plastic) {
   const auto points = shiprk::makeStressPoints(model);
   const auto table = shiprk::stressPointShapeFunctions(model, points, 2.0);
   shiprk::ShellForces forces(model, points, table, 3, 0.1);
+  forces.setAssembly(st.range(2) == 0 ? shiprk::ForceAssembly::kSlotBuffer
+                                      : shiprk::ForceAssembly::kDirect);
   shiprk::ShellState state;
   state.initialise(model, points.size(), 3);
   const std::size_t n = model.numParticles();
@@ -58,8 +63,12 @@ void internalForce(benchmark::State& st, bool plastic) {
 
 void BM_InternalForceElastic(benchmark::State& st) { internalForce(st, false); }
 void BM_InternalForcePlastic(benchmark::State& st) { internalForce(st, true); }
-BENCHMARK(BM_InternalForceElastic)->Args({100, 1})->Args({100, 2})->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_InternalForcePlastic)->Args({100, 1})->Args({100, 2})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_InternalForceElastic)
+    ->ArgsProduct({{100}, {1, 2}, {0, 1}})
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_InternalForcePlastic)
+    ->ArgsProduct({{100}, {1, 2}, {0, 1}})
+    ->Unit(benchmark::kMillisecond);
 
 void returnMapBench(benchmark::State& st, double strainIncrement) {
   const shiprk::Material m = steel(true);
