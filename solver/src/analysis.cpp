@@ -768,6 +768,7 @@ void runExplicit(ShellModel& shell, ShellState& state, const StableStep& st, con
   info.steps = nsteps;
   info.status = "complete";
   info.wallSeconds = wallBefore + clock.elapsed();
+  stepper.releaseWorkArrays();  // not needed to write the results (fext, mext are: a checkpoint)
   try {
     output.close(info, e);
   } catch (const WriteError& ex) {

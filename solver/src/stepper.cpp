@@ -36,8 +36,6 @@ CentralDifference::CentralDifference(ShellModel& shell, double dt, InternalForce
   const std::size_t n3 = 3 * shell.model.numParticles();
   fint_.assign(n3, 0.0);
   mint_.assign(n3, 0.0);
-  acc_.resize(n3);
-  alpha_.resize(n3);
   vOld_.resize(n3);
   wOld_.resize(n3);
   vFull_.resize(n3);
@@ -58,8 +56,7 @@ double CentralDifference::stepVelocities(ShellState& state, double h, double tNe
   // projection is linear), and also removes round-off drift.
   vOld_ = state.v;
   wOld_ = state.omega;
-  accelerations(shell_.mass, fext_, mext_, fint_, mint_, acc_, alpha_);
-  advanceVelocities(state, h, acc_, alpha_);
+  kickVelocities(shell_.mass, fext_, mext_, fint_, mint_, h, state);
   return projection_.projectWithWork(state, tNew, vOld_, wOld_);
 }
 
@@ -94,6 +91,11 @@ const std::vector<double>& CentralDifference::fullStepVelocity(const ShellState&
   const std::size_t n3 = state.v.size();
   for (std::size_t i = 0; i < n3; ++i) vFull_[i] = 0.5 * (vOld_[i] + state.v[i]);
   return vFull_;
+}
+
+void CentralDifference::releaseWorkArrays() {
+  for (std::vector<double>* v : {&fint_, &mint_, &vOld_, &wOld_, &vFull_, &fextOld_, &mextOld_})
+    std::vector<double>().swap(*v);
 }
 
 long runSteps(CentralDifference& stepper, ShellState& state, Energies& e, long first, long nsteps,

@@ -89,6 +89,10 @@ class CentralDifference {
   /// The full-step translational velocity (v^{n−1/2} + v^{n+1/2})/2 of the last step.
   const std::vector<double>& fullStepVelocity(const ShellState& state);
 
+  /// Frees the loop's work arrays (internal forces, old and full-step velocities, old loads)
+  /// once the steps are done, before the results are written; fext, mext stay (a checkpoint).
+  void releaseWorkArrays();
+
   VelocityProjection& projection() { return projection_; }
   const std::vector<double>& internalForce() const { return fint_; }
   const std::vector<double>& internalMoment() const { return mint_; }
@@ -106,7 +110,7 @@ class CentralDifference {
   InternalForces* forces_;
   VelocityProjection projection_;
   std::vector<double> fint_, mint_, fext_, mext_, fextOld_, mextOld_;
-  std::vector<double> acc_, alpha_, vOld_, wOld_, vFull_;
+  std::vector<double> vOld_, wOld_, vFull_;
 };
 
 /// What a hook sees at its point of the loop.

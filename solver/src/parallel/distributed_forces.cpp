@@ -64,12 +64,19 @@ DistributedForces::DistributedForces(const Communicator& comm, ShellForces& forc
     }
   for (int& q : slotPeer_)
     if (q >= 0) q = peerIndex[static_cast<std::size_t>(q)];
+  // The exchange sends slot contributions: the per-slot assembly (the direct one adds straight
+  // into the particles). Both give the serial bits.
+  previousAssembly_ = forces_.assembly();
+  forces_.setAssembly(ForceAssembly::kSlotBuffer);
   forces_.setPointRange(s0_, s1_);
   erodedEverywhere_.assign(ns, 0);
   canFail_ = forces.canFail();
 }
 
-DistributedForces::~DistributedForces() { forces_.setPointRange(0, own_.pointStart.back()); }
+DistributedForces::~DistributedForces() {
+  forces_.setPointRange(0, own_.pointStart.back());
+  forces_.setAssembly(previousAssembly_);
+}
 
 void gatherPointStates(const Communicator& comm, const Ownership& own, ShellState& state) {
   const std::size_t r = static_cast<std::size_t>(comm.rank());
