@@ -1568,14 +1568,28 @@ void Parser::parseOutput(const Entry& section) {
 }
 
 void Parser::parseSolver(const Entry& section) {
-  const MapView m = view(
-      section.value, section.line, "solver",
-      {"analysis", "end_time", "safety_factor", "time_step", "allow_unstable_step",
-       "thickness_points", "support_factor", "rotational_inertia_scaling",
-       "rotational_inertia_margin", "load_steps", "residual_tolerance", "checkpoint_interval",
-       "checkpoint_steps", "hourglass_coefficient", "hourglass_stiffness", "integration_correction",
-       "membrane_hourglass_coefficient", "hourglass_basis", "membrane_hourglass_curvature"},
-      "the solver controls");
+  const MapView m = view(section.value, section.line, "solver",
+                         {"analysis",
+                          "end_time",
+                          "safety_factor",
+                          "time_step",
+                          "allow_unstable_step",
+                          "thickness_points",
+                          "support_factor",
+                          "rotational_inertia_scaling",
+                          "rotational_inertia_margin",
+                          "load_steps",
+                          "residual_tolerance",
+                          "checkpoint_interval",
+                          "checkpoint_steps",
+                          "hourglass_coefficient",
+                          "hourglass_stiffness",
+                          "integration_correction",
+                          "membrane_hourglass_coefficient",
+                          "hourglass_basis",
+                          "membrane_hourglass_curvature",
+                          "stabilisation"},
+                         "the solver controls");
   SolverControls& s = scene_.solver;
   if (const Entry* e = m.find("analysis")) {
     s.analysis = text(*e, m);
@@ -1671,6 +1685,14 @@ void Parser::parseSolver(const Entry& section) {
            "got '" + s.hourglassStiffness +
                "', expected elastic (robust default) or tangent (follows the material's current "
                "tangent: less stiff plastic hinges, less robust far beyond collapse)");
+  }
+  if (const Entry* e = m.find("stabilisation")) {
+    s.stabilisation = text(*e, m);
+    if (s.stabilisation != "hourglass" && s.stabilisation != "strain_gradient")
+      fail(e->line, "solver.stabilisation",
+           "got '" + s.stabilisation +
+               "', expected hourglass (default: one stress point per cell with the hourglass "
+               "control) or strain_gradient (the strain-gradient stabilisation, no coefficient)");
   }
   if (const Entry* e = m.find("load_steps")) {
     s.loadSteps = integer(*e, m);

@@ -89,11 +89,17 @@ ShellModel::ShellModel(const Scene& sc, const ParticleModel& m) : scene(sc), mod
     applyVariationalConsistency(model, points, stressTable, ctl.supportFactor);
   particleTable = particleShapeFunctions(model, ctl.supportFactor);
   mass = lumpedMass(model, points, stressTable);
+  // solver.stabilisation: strain_gradient replaces the hourglass control (no coefficient).
+  const bool strainGradient = ctl.stabilisation == "strain_gradient";
   forces = std::make_unique<ShellForces>(
-      model, points, stressTable, ctl.thicknessPoints, ctl.hourglassCoefficient,
-      HourglassVector::kReproducing, ctl.hourglassStiffness == "tangent",
-      HourglassOptions{ctl.membraneHourglassCoefficient, ctl.hourglassBasis == "quadratic",
-                       ctl.membraneHourglassCurvature});
+      model, points, stressTable, ctl.thicknessPoints,
+      strainGradient ? 0.0 : ctl.hourglassCoefficient, HourglassVector::kReproducing,
+      ctl.hourglassStiffness == "tangent",
+      HourglassOptions{strainGradient ? 0.0 : ctl.membraneHourglassCoefficient,
+                       ctl.hourglassBasis == "quadratic", ctl.membraneHourglassCurvature});
+  if (strainGradient)
+    forces->enableStrainGradient(strainGradientTable(model, points, stressTable, ctl.supportFactor),
+                                 ctl.hourglassStiffness == "tangent");
   loads = std::make_unique<ExternalLoads>(
       scene.loads, LoadContext{model, points, stressTable, particleTable, *forces, mass});
   constraints = std::make_unique<EssentialConstraints>();

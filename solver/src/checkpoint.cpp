@@ -217,6 +217,8 @@ void writeCheckpoint(const std::string& path, const Scene& scene, const std::str
   w.doubles("fiber_prev", s.fiberPrev.data(), s.fiberPrev.size());
   w.doubles("material", s.material.data().data(), s.material.data().size());
   w.doubles("hourglass", s.hourglass.data(), s.hourglass.size());
+  if (!s.strainGradient.empty())  // solver.stabilisation: strain_gradient only
+    w.doubles("strain_gradient", s.strainGradient.data(), s.strainGradient.size());
   w.doubles("fext", fext.data(), fext.size());
   w.doubles("mext", mext.data(), mext.size());
   for (const auto& a : kHistory) {
@@ -297,6 +299,8 @@ LoopState readCheckpoint(const std::string& path, const Scene& scene, const std:
   r.doubles("fiber_prev", s.fiberPrev.data(), s.fiberPrev.size());
   r.doubles("material", s.material.data().data(), s.material.data().size());
   r.doubles("hourglass", s.hourglass.data(), s.hourglass.size());
+  // Empty without the strain-gradient stabilisation (and absent from older checkpoints).
+  if (r.has("strain_gradient")) s.strainGradient = r.doubles("strain_gradient");
   fext.resize(s.x.size());
   mext.resize(s.x.size());
   r.doubles("fext", fext.data(), fext.size());

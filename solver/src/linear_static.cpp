@@ -278,6 +278,8 @@ void runLinearStatic(ShellModel& shell, ShellState& state, double dt, RunOutput&
   }
   for (std::size_t k = 0; k < state.hourglass.size(); ++k)
     state.hourglass[k] = linear.hourglass[k] / eps;
+  state.strainGradient = linear.strainGradient;
+  for (double& r : state.strainGradient) r /= eps;
   // Where the linear stresses pass the first yield stress (the answer is then not valid there).
   std::size_t yielded = 0;
   const int nz = ctl.thicknessPoints;

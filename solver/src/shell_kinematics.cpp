@@ -442,12 +442,81 @@ void ShellForces::tangents(const std::vector<double>& x, std::size_t s, double x
   }
 }
 
+void ShellForces::enableStrainGradient(StrainGradientTable table, bool tangent) {
+  if (table.Nxx.size() != table_.particle.size() || table.Nxy.size() != table.Nxx.size() ||
+      table.Nyy.size() != table.Nxx.size() || table.moment.size() != 3 * points_.size())
+    throw Error("solver: strain-gradient table does not match the stress points");
+  sgNxx_ = std::move(table.Nxx);
+  sgNxy_ = std::move(table.Nxy);
+  sgNyy_ = std::move(table.Nyy);
+  sgMoment_ = std::move(table.moment);
+  sgSingular_ = table.singular;
+  sgTangent_ = tangent;
+}
+
 double ShellForces::hourglassStoredEnergy(const ShellState& state,
                                           std::vector<double>* perPoint) const {
   if (perPoint) perPoint->assign(points_.size(), 0.0);
-  if (hgStiffness_.empty() || state.hourglass.size() != kHourglassResultants * points_.size())
-    return 0.0;
   double e = 0.0;
+  const int nz = rule_.n;
+  if (!sgMoment_.empty() &&
+      state.strainGradient.size() == kStrainGradientResultants * nz * points_.size()) {
+    // ½ Σ_ij (M⁻¹)_ij R_i · C⁻¹ R_j dv per thickness point, dv at the reference (the stiffness
+    // form's: exact for elastic increments about the reference).
+    for (std::size_t s = 0; s < points_.size(); ++s) {
+      const double* M = &sgMoment_[3 * s];
+      const double det = M[0] * M[2] - M[1] * M[1];
+      if (!(det > 0.0)) continue;
+      const double mi[3] = {M[2] / det, -M[1] / det, M[0] / det};
+      const Material& mat = material(s);
+      const double E = mat.youngsModulus, nu = mat.poissonRatio, G = E / (2.0 * (1.0 + nu));
+      const double kG = mat.shearCorrection * G;
+      auto compliance = [&](const double* r, double* c) {
+        c[0] = (r[0] - nu * r[1]) / E;
+        c[1] = (r[1] - nu * r[0]) / E;
+        c[2] = r[2] / G;
+        c[3] = r[3] / kG;
+        c[4] = r[4] / kG;
+      };
+      double a1[3] = {0, 0, 0}, a2[3] = {0, 0, 0}, b1[3] = {0, 0, 0}, b2[3] = {0, 0, 0},
+             c0[3] = {0, 0, 0};
+      for (int j = table_.offset[s]; j < table_.offset[s + 1]; ++j) {
+        const int I = table_.particle[j], k = slotMember_[j];
+        const double hh = 0.5 * model_.memberThickness[k];
+        const double X[3] = {model_.x[I], model_.y[I], model_.z[I]};
+        for (int d = 0; d < 3; ++d) {
+          a1[d] += table_.dNdXi[j] * X[d];
+          a2[d] += table_.dNdEta[j] * X[d];
+          b1[d] += table_.dNdXi[j] * hh * model_.fiber[3 * k + d];
+          b2[d] += table_.dNdEta[j] * hh * model_.fiber[3 * k + d];
+          c0[d] += table_.N[j] * hh * model_.fiber[3 * k + d];
+        }
+      }
+      double es = 0.0;
+      for (int g = 0; g < nz; ++g) {
+        const double z = rule_.zeta[g];
+        double j0[3], j1[3], inv[3][3];
+        for (int d = 0; d < 3; ++d) {
+          j0[d] = a1[d] + z * b1[d];
+          j1[d] = a2[d] + z * b2[d];
+        }
+        const double dv = inverseOfColumns(j0, j1, c0, inv) * rule_.weight[g];
+        const double* R = &state.strainGradient[(s * nz + g) * kStrainGradientResultants];
+        double c[10];
+        compliance(R, c);
+        compliance(R + 5, c + 5);
+        double w = 0.0;
+        for (int k = 0; k < 5; ++k)
+          w += mi[0] * R[k] * c[k] + mi[1] * (R[k] * c[5 + k] + R[5 + k] * c[k]) +
+               mi[2] * R[5 + k] * c[5 + k];
+        es += 0.5 * w * dv;
+      }
+      if (perPoint) (*perPoint)[s] += es;
+      e += es;
+    }
+  }
+  if (hgStiffness_.empty() || state.hourglass.size() != kHourglassResultants * points_.size())
+    return e;
   for (std::size_t s = 0; s < points_.size(); ++s) {
     const double* k = &hgStiffness_[3 * s];
     const double kk[kHourglassResultants] = {k[0], k[0], k[1], k[2], k[2]};
@@ -456,7 +525,7 @@ double ShellForces::hourglassStoredEnergy(const ShellState& state,
       const double r = state.hourglass[kHourglassResultants * s + c];
       if (kk[c] > 0.0) es += 0.5 * r * r / kk[c];
     }
-    if (perPoint) (*perPoint)[s] = es;
+    if (perPoint) (*perPoint)[s] += es;
     e += es;
   }
   return e;
@@ -466,6 +535,10 @@ ShellEnergyIncrement ShellForces::update(ShellState& state, double dt, std::vect
                                          std::vector<double>& moment) {
   if (state.hourglass.size() != kHourglassResultants * points_.size())
     state.hourglass.assign(kHourglassResultants * points_.size(), 0.0);  // first call only
+  const std::size_t nsg = sgMoment_.empty() ? 0
+                                            : static_cast<std::size_t>(kStrainGradientResultants) *
+                                                  rule_.n * points_.size();
+  if (state.strainGradient.size() != nsg) state.strainGradient.assign(nsg, 0.0);  // first call
   evaluate(Mode::kUpdate, state, dt, force, moment);
   ShellEnergyIncrement e;
   // Serial sums in stress-point order: the same bits for any thread count.
@@ -530,6 +603,31 @@ void ShellForces::evaluate(Mode mode, ShellState& state, double dt, std::vector<
       am1[d] = a1[d] - half * va1[d];
       am2[d] = a2[d] - half * va2[d];
     }
+    // Strain-gradient stabilisation (strain_gradient.hpp): the same lamina sums with the
+    // implicit second derivatives, index k = ξξ, ξη, ηη; gAm the mid configuration's.
+    const bool sg = !sgMoment_.empty() && (sgMoment_[3 * s] > 0.0 || sgMoment_[3 * s + 2] > 0.0);
+    double gA[3][3] = {}, gAm[3][3] = {}, gB[3][3] = {}, gBm[3][3] = {}, gVA[3][3] = {},
+           gVB[3][3] = {};
+    if (sg) {
+      for (int j = b; j < e; ++j) {
+        const int I = table_.particle[j], k = slotMember_[j];
+        const double psi[3] = {sgNxx_[j], sgNxy_[j], sgNyy_[j]};
+        const double hh = 0.5 * model_.memberThickness[k];
+        double ym[3], w[3];
+        for (int d = 0; d < 3; ++d) ym[d] = 0.5 * (Y[3 * k + d] + Yp[3 * k + d]);
+        cross(&W[3 * I], ym, w);
+        for (int c = 0; c < 3; ++c)
+          for (int d = 0; d < 3; ++d) {
+            gA[c][d] += psi[c] * X[3 * I + d];
+            gB[c][d] += psi[c] * hh * Y[3 * k + d];
+            gBm[c][d] += psi[c] * hh * ym[d];
+            gVA[c][d] += psi[c] * Vel[3 * I + d];
+            gVB[c][d] += psi[c] * hh * w[d];
+          }
+      }
+      for (int c = 0; c < 3; ++c)
+        for (int d = 0; d < 3; ++d) gAm[c][d] = gA[c][d] - half * gVA[c][d];
+    }
     double q[3][3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
     double qm[3][3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
     const Material& mat = model_.materials[pointMaterial_[s]];
@@ -550,6 +648,17 @@ void ShellForces::evaluate(Mode mode, ShellState& state, double dt, std::vector<
     const double ws = points_.weight[s];
     double Pa[3][3] = {{0, 0, 0}, {0, 0, 0}, {0, 0, 0}};
     double Pb[3][3] = {{0, 0, 0}, {0, 0, 0}, {0, 0, 0}};
+    // Strain gradient: the frames' derivatives along ξ, η (mid dqm, end dq), the gradient strain
+    // increments per thickness point (ξ then η, 5 each), the forces conjugate to V,ξ and V,η.
+    double dqm[2][3][3], dq[2][3][3];
+    double deg[2 * 5 * kMaxThicknessPoints], detMid[kMaxThicknessPoints];
+    double P2a[2][3][3] = {}, P2b[2][3][3] = {};
+    double sgWork = 0.0;
+    if (sg && ok)
+      for (int i = 0; i < 2; ++i) {
+        frameDerivative(am1, am2, gAm[i], gAm[i + 1], dqm[i]);
+        frameDerivative(a1, a2, gA[i], gA[i + 1], dq[i]);
+      }
     double work = 0.0, plastic = 0.0;
     HourglassTangent hgTangent;  // current-tangent scaling of the hourglass stiffness
     // Strain increments of all thickness points in the mid configuration, one material update
@@ -594,6 +703,23 @@ void ShellForces::evaluate(Mode mode, ShellState& state, double dt, std::vector<
       eps[3] = 2.0 * dt * Dl[0][2];
       eps[4] = 2.0 * dt * Dl[1][2];
       dvm[g] = detm * wg;
+      detMid[g] = detm;
+      if (sg) {
+        // J,i and V,i (columns): i = ξ: (x,ξξ, x,ξη, x,ζξ); i = η: (x,ξη, x,ηη, x,ζη).
+        double dJ[3][3], dV[3][3], rate[5];
+        for (int i = 0; i < 2; ++i) {
+          for (int d = 0; d < 3; ++d) {
+            dJ[0][d] = gAm[i][d] + z * gBm[i][d];
+            dJ[1][d] = gAm[i + 1][d] + z * gBm[i + 1][d];
+            dJ[2][d] = i == 0 ? bm1[d] : bm2[d];
+            dV[0][d] = gVA[i][d] + z * gVB[i][d];
+            dV[1][d] = gVA[i + 1][d] + z * gVB[i + 1][d];
+            dV[2][d] = i == 0 ? vb1[d] : vb2[d];
+          }
+          strainRateGradient(L, inv, dJ, dV, D, qm, dqm[i], rate);
+          for (int c = 0; c < 5; ++c) deg[10 * g + 5 * i + c] = dt * rate[c];
+        }
+      }
     }
     if (ok && !linear) {
       const MaterialRuntime& rt = runtime_[pointMaterial_[s]];
@@ -651,21 +777,59 @@ void ShellForces::evaluate(Mode mode, ShellState& state, double dt, std::vector<
       }
       const double det = inverseOfColumns(j0, j1, c0, inv);
       const double S[3][3] = {{sl[0], sl[2], sl[3]}, {sl[2], sl[1], sl[4]}, {sl[3], sl[4], 0.0}};
-      double Sq[3][3], sg[3][3];
+      double Sq[3][3], sgl[3][3];
       for (int r = 0; r < 3; ++r)
         for (int c = 0; c < 3; ++c)
           Sq[r][c] = S[r][0] * q[0][c] + S[r][1] * q[1][c] + S[r][2] * q[2][c];
       for (int r = 0; r < 3; ++r)
         for (int c = 0; c < 3; ++c)
-          sg[r][c] = q[0][r] * Sq[0][c] + q[1][r] * Sq[1][c] + q[2][r] * Sq[2][c];
+          sgl[r][c] = q[0][r] * Sq[0][c] + q[1][r] * Sq[1][c] + q[2][r] * Sq[2][c];
       const double dv = det * wg;
       for (int r = 0; r < 3; ++r)
         for (int c = 0; c < 3; ++c) {
           const double P =
-              (sg[r][0] * inv[c][0] + sg[r][1] * inv[c][1] + sg[r][2] * inv[c][2]) * dv;
+              (sgl[r][0] * inv[c][0] + sgl[r][1] * inv[c][1] + sgl[r][2] * inv[c][2]) * dv;
           Pa[r][c] += P;
           Pb[r][c] += z * P;
         }
+      if (sg) {
+        // Stress-gradient resultants: R = C (M Δε,) in stiffness form (linear: R = C M ε,),
+        // the material's C; a loading increment (R·Δε ≥ 0) scaled by the tangent ratio.
+        const double* M = &sgMoment_[3 * s];
+        const double* dg = &deg[10 * g];
+        double m0[5], m1[5], r[10], Rlin[10];
+        for (int c = 0; c < 5; ++c) {
+          m0[c] = M[0] * dg[c] + M[1] * dg[5 + c];
+          m1[c] = M[1] * dg[c] + M[2] * dg[5 + c];
+        }
+        elasticStress(mat, m0, r);
+        elasticStress(mat, m1, r + 5);
+        double* R = Rlin;
+        if (linear) {
+          for (int c = 0; c < 10; ++c) Rlin[c] = r[c];
+        } else {
+          R = &state.strainGradient[(s * nz + g) * kStrainGradientResultants];
+          double power = 0.0;
+          for (int c = 0; c < 10; ++c) power += R[c] * dg[c];
+          const double f = sgTangent_ && power >= 0.0 ? phi[g] : 1.0;
+          const double dvw = detMid[g] * rule_.weight[g];
+          for (int c = 0; c < 10; ++c) {
+            const double o = R[c];
+            R[c] += f * r[c];
+            sgWork += 0.5 * (o + R[c]) * dg[c] * dvw;
+          }
+        }
+        double dJ[3][3];
+        for (int i = 0; i < 2; ++i) {
+          for (int d = 0; d < 3; ++d) {
+            dJ[0][d] = gA[i][d] + z * gB[i][d];
+            dJ[1][d] = gA[i + 1][d] + z * gB[i + 1][d];
+            dJ[2][d] = i == 0 ? b1[d] : b2[d];
+          }
+          strainGradientForce(R + 5 * i, q, dq[i], inv, dJ, det * rule_.weight[g], z, Pa, Pb,
+                              P2a[i], P2b[i]);
+        }
+      }
     }
     pointWork_[s] = work;
     pointPlastic_[s] = plastic;
@@ -680,6 +844,16 @@ void ShellForces::evaluate(Mode mode, ShellState& state, double dt, std::vector<
       for (int r = 0; r < 3; ++r) {
         out[r] = Pa[r][0] * Nx + Pa[r][1] * Ny;
         t[r] = Pb[r][0] * Nx + Pb[r][1] * Ny + Pa[r][2] * N;
+      }
+      if (sg) {
+        // The parts conjugate to V,ξ = [Σ Ψξξ ṽ, Σ Ψξη ṽ, Σ N,ξ w̃] and V,η.
+        const double pxx = sgNxx_[j], pxy = sgNxy_[j], pyy = sgNyy_[j];
+        for (int r = 0; r < 3; ++r) {
+          out[r] +=
+              P2a[0][r][0] * pxx + P2a[0][r][1] * pxy + P2a[1][r][0] * pxy + P2a[1][r][1] * pyy;
+          t[r] += P2b[0][r][0] * pxx + P2b[0][r][1] * pxy + P2b[1][r][0] * pxy +
+                  P2b[1][r][1] * pyy + P2a[0][r][2] * Nx + P2a[1][r][2] * Ny;
+        }
       }
       double m[3];
       cross(&Y[3 * k], t, m);
@@ -787,6 +961,7 @@ void ShellForces::evaluate(Mode mode, ShellState& state, double dt, std::vector<
         }
       }
     }
+    if (!linear) pointHourglass_[s] += sgWork;  // the stabilisation's work is hourglass work
   }
 
   if (failedPoint >= 0) {

@@ -26,6 +26,7 @@
 #include "shape_functions.hpp"
 #include "shell_state.hpp"
 #include "shiprk/model.hpp"
+#include "strain_gradient.hpp"
 #include "stress_points.hpp"
 
 namespace shiprk {
@@ -106,6 +107,15 @@ class ShellForces {
   /// Mid-surface tangents x,ξ and x,η at stress point s for the positions x (3N).
   void tangents(const std::vector<double>& x, std::size_t s, double xxi[3], double xeta[3]) const;
 
+  /// Switches the strain-gradient stabilisation on (strain_gradient.hpp; the table must match
+  /// the stress points and their CSR table). With tangent, a loading increment of the
+  /// resultants takes the step's tangent ratio φ of its thickness point (no floor), an unloading
+  /// one the elastic stiffness. Its work is reported as hourglass work.
+  void enableStrainGradient(StrainGradientTable table, bool tangent);
+  bool hasStrainGradient() const { return !sgMoment_.empty(); }
+  /// Stress points left without the strain-gradient stabilisation (singular quadratic moments).
+  std::size_t strainGradientSingular() const { return sgSingular_; }
+
   const ThicknessRule& rule() const { return rule_; }
   double hourglassCoefficient() const { return hourglassQ_; }
   /// Stress points that keep the bilinear fit under hourglass_basis: quadratic (their stencil
@@ -180,6 +190,11 @@ class ShellForces {
   /// kReproducing: elastic hourglass stiffnesses per stress point (membrane, transverse,
   /// bending: hourglassStiffness), 0 where the point has no control
   std::vector<double> hgStiffness_;
+  /// Strain-gradient stabilisation (strain_gradient.hpp): implicit second derivatives per CSR
+  /// slot and cell second moments per stress point; empty when off.
+  std::vector<double> sgNxx_, sgNxy_, sgNyy_, sgMoment_;
+  bool sgTangent_ = false;
+  std::size_t sgSingular_ = 0;
   ShellState linearState_;  ///< reference configuration for applyStiffness
 };
 

@@ -34,6 +34,11 @@ struct ShellState {
   /// Hourglass resultants q_m,1, q_m,2 [N], q_w [N], q_b,1, q_b,2 [N·m] in the corotational frame.
   std::vector<double> hourglass;
 
+  // --- per (stress point, thickness point): kStrainGradientResultants (strain_gradient.hpp) ---
+  /// Stress-gradient resultants R_ξ, R_η [Pa·m³] in the corotational frame, only with the
+  /// strain-gradient stabilisation (solver.stabilisation: strain_gradient); empty otherwise.
+  std::vector<double> strainGradient;
+
   /// Sets the reference configuration: x = X, fibers = Y, zero velocities and stresses.
   void initialise(const ParticleModel& model, std::size_t numStressPoints, int thicknessPoints) {
     const std::size_t n = model.numParticles();
@@ -50,6 +55,7 @@ struct ShellState {
     material.assign(numStressPoints * static_cast<std::size_t>(thicknessPoints),
                     materialLayout(model.materials).stride);
     hourglass.assign(5 * numStressPoints, 0.0);
+    strainGradient.clear();  // sized by the first ShellForces::update that uses it
     time = 0.0;
   }
 };

@@ -178,6 +178,11 @@ struct SolverControls {
   /// cell's thickness points, at least 0.3 of the elastic one; "elastic": from the elastic moduli
   /// (docs/solver.md, hourglass section).
   std::string hourglassStiffness = "tangent";
+  /// "hourglass" (default): one stress point per cell with the hourglass control above;
+  /// "strain_gradient": the strain-gradient (naturally stabilised) integration instead, with the
+  /// material's own stiffness and no coefficient; the hourglass keys are then not used
+  /// (docs/solver.md, "Strain-gradient stabilisation").
+  std::string stabilisation = "hourglass";
   /// Variationally consistent integration: correct the stress-point derivatives so that the
   /// one-point integration satisfies the divergence identity (docs/solver.md).
   bool integrationCorrection = true;
