@@ -1588,7 +1588,7 @@ void Parser::parseSolver(const Entry& section) {
                           "membrane_hourglass_coefficient",
                           "hourglass_basis",
                           "membrane_hourglass_curvature",
-                          "stabilisation"},
+                          "stabilisation", "strain_gradient_terms"},
                          "the solver controls");
   SolverControls& s = scene_.solver;
   if (const Entry* e = m.find("analysis")) {
@@ -1693,6 +1693,14 @@ void Parser::parseSolver(const Entry& section) {
            "got '" + s.stabilisation +
                "', expected hourglass (default: one stress point per cell with the hourglass "
                "control) or strain_gradient (the strain-gradient stabilisation, no coefficient)");
+  }
+  if (const Entry* e = m.find("strain_gradient_terms")) {
+    s.strainGradientTerms = text(*e, m);
+    if (s.strainGradientTerms != "directional" && s.strainGradientTerms != "full")
+      fail(e->line, "solver.strain_gradient_terms",
+           "got '" + s.strainGradientTerms +
+               "', expected directional (default: each strain along the direction it does not "
+               "differentiate) or full (every component along both directions)");
   }
   if (const Entry* e = m.find("load_steps")) {
     s.loadSteps = integer(*e, m);

@@ -97,9 +97,12 @@ ShellModel::ShellModel(const Scene& sc, const ParticleModel& m) : scene(sc), mod
       ctl.hourglassStiffness == "tangent",
       HourglassOptions{strainGradient ? 0.0 : ctl.membraneHourglassCoefficient,
                        ctl.hourglassBasis == "quadratic", ctl.membraneHourglassCurvature});
-  if (strainGradient)
-    forces->enableStrainGradient(strainGradientTable(model, points, stressTable, ctl.supportFactor),
-                                 ctl.hourglassStiffness == "tangent");
+  if (strainGradient) {
+    StrainGradientTable sg = strainGradientTable(model, points, stressTable, ctl.supportFactor);
+    sg.terms = ctl.strainGradientTerms == "full" ? StrainGradientTerms::kFull
+                                                 : StrainGradientTerms::kDirectional;
+    forces->enableStrainGradient(std::move(sg), ctl.hourglassStiffness == "tangent");
+  }
   loads = std::make_unique<ExternalLoads>(
       scene.loads, LoadContext{model, points, stressTable, particleTable, *forces, mass});
   constraints = std::make_unique<EssentialConstraints>();

@@ -452,6 +452,7 @@ void ShellForces::enableStrainGradient(StrainGradientTable table, bool tangent) 
   sgMoment_ = std::move(table.moment);
   sgSingular_ = table.singular;
   sgTangent_ = tangent;
+  sgDirectional_ = table.terms == StrainGradientTerms::kDirectional;
 }
 
 double ShellForces::hourglassStoredEnergy(const ShellState& state,
@@ -717,7 +718,9 @@ void ShellForces::evaluate(Mode mode, ShellState& state, double dt, std::vector<
             dV[2][d] = i == 0 ? vb1[d] : vb2[d];
           }
           strainRateGradient(L, inv, dJ, dV, D, qm, dqm[i], rate);
-          for (int c = 0; c < 5; ++c) deg[10 * g + 5 * i + c] = dt * rate[c];
+          for (int c = 0; c < 5; ++c)
+            deg[10 * g + 5 * i + c] =
+                sgDirectional_ && !kDirectionalTerms[5 * i + c] ? 0.0 : dt * rate[c];
         }
       }
     }
@@ -804,6 +807,9 @@ void ShellForces::evaluate(Mode mode, ShellState& state, double dt, std::vector<
         }
         elasticStress(mat, m0, r);
         elasticStress(mat, m1, r + 5);
+        if (sgDirectional_)  // the energy of the selected components only: R projected too
+          for (int c = 0; c < 10; ++c)
+            if (!kDirectionalTerms[c]) r[c] = 0.0;
         double* R = Rlin;
         if (linear) {
           for (int c = 0; c < 10; ++c) Rlin[c] = r[c];

@@ -194,6 +194,7 @@ class ShellForces {
   /// slot and cell second moments per stress point; empty when off.
   std::vector<double> sgNxx_, sgNxy_, sgNyy_, sgMoment_;
   bool sgTangent_ = false;
+  bool sgDirectional_ = false;  ///< StrainGradientTerms::kDirectional
   std::size_t sgSingular_ = 0;
   ShellState linearState_;  ///< reference configuration for applyStiffness
 };

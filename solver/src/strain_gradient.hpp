@@ -33,6 +33,22 @@
 
 namespace shiprk {
 
+/// Which gradient components are kept (StrainGradientTable::terms).
+enum class StrainGradientTerms {
+  /// Every component along both directions: the first-order Taylor expansion of the strain.
+  kFull,
+  /// ε11 and γ13 along η only, ε22 and γ23 along ξ only, γ12 constant: the assumed-strain
+  /// selection of the physically stabilised quadrilateral (Belytschko & Bindeman 1993; for shells
+  /// Belytschko & Leviathan 1994), which keeps every checkerboard under control (they are
+  /// ξη-fields: ε11,η = u,ξη, ε22,ξ = v,ηξ, γ13,η = w,ξη, …) but drops the parasitic
+  /// gradients (ε11,ξ, γ12,·, …) that make a fully integrated bilinear element lock in bending.
+  kDirectional,
+};
+
+/// Per direction (ξ: 0…4, η: 5…9) whether a component of [ε11, ε22, γ12, γ13, γ23] is kept.
+inline constexpr bool kDirectionalTerms[10] = {false, true, false, false, true,
+                                               true,  false, false, true, false};
+
 /// Doubles of ShellState::strainGradient per (stress point, thickness point): R_ξ, R_η as
 /// [R11, R22, R12, R13, R23] each, in the stress point's corotational frame.
 inline constexpr int kStrainGradientResultants = 10;
@@ -46,6 +62,7 @@ struct StrainGradientTable {
   /// Stress points whose quadratic moment matrix is singular (fewer than 6 independent
   /// neighbours): they keep no stabilisation.
   std::size_t singular = 0;
+  StrainGradientTerms terms = StrainGradientTerms::kDirectional;
 };
 
 /// Implicit second derivatives at x over `neighbours` (the same window and support as

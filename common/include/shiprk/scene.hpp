@@ -183,6 +183,9 @@ struct SolverControls {
   /// material's own stiffness and no coefficient; the hourglass keys are then not used
   /// (docs/solver.md, "Strain-gradient stabilisation").
   std::string stabilisation = "hourglass";
+  /// With stabilisation: strain_gradient, which gradient components are kept: "directional"
+  /// (default: ε11, γ13 along η, ε22, γ23 along ξ) or "full" (all).
+  std::string strainGradientTerms = "directional";
   /// Variationally consistent integration: correct the stress-point derivatives so that the
   /// one-point integration satisfies the divergence identity (docs/solver.md).
   bool integrationCorrection = true;
