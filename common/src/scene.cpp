@@ -1588,7 +1588,8 @@ void Parser::parseSolver(const Entry& section) {
                           "membrane_hourglass_coefficient",
                           "hourglass_basis",
                           "membrane_hourglass_curvature",
-                          "stabilisation", "strain_gradient_terms"},
+                          "stabilisation",
+                          "strain_gradient_terms"},
                          "the solver controls");
   SolverControls& s = scene_.solver;
   if (const Entry* e = m.find("analysis")) {

@@ -46,8 +46,8 @@ enum class StrainGradientTerms {
 };
 
 /// Per direction (ξ: 0…4, η: 5…9) whether a component of [ε11, ε22, γ12, γ13, γ23] is kept.
-inline constexpr bool kDirectionalTerms[10] = {false, true, false, false, true,
-                                               true,  false, false, true, false};
+inline constexpr bool kDirectionalTerms[10] = {false, true,  false, false, true,
+                                               true,  false, false, true,  false};
 
 /// Doubles of ShellState::strainGradient per (stress point, thickness point): R_ξ, R_η as
 /// [R11, R22, R12, R13, R23] each, in the stress point's corotational frame.
