@@ -1589,7 +1589,8 @@ void Parser::parseSolver(const Entry& section) {
                           "hourglass_basis",
                           "membrane_hourglass_curvature",
                           "stabilisation",
-                          "strain_gradient_terms"},
+                          "strain_gradient_terms",
+                          "shape_function_basis"},
                          "the solver controls");
   SolverControls& s = scene_.solver;
   if (const Entry* e = m.find("analysis")) {
@@ -1702,6 +1703,14 @@ void Parser::parseSolver(const Entry& section) {
            "got '" + s.strainGradientTerms +
                "', expected directional (default: each strain along the direction it does not "
                "differentiate) or full (every component along both directions)");
+  }
+  if (const Entry* e = m.find("shape_function_basis")) {
+    s.shapeFunctionBasis = text(*e, m);
+    if (s.shapeFunctionBasis != "bilinear" && s.shapeFunctionBasis != "quadratic")
+      fail(e->line, "solver.shape_function_basis",
+           "got '" + s.shapeFunctionBasis +
+               "', expected bilinear (default) or quadratic (the complete quadratic basis in the "
+               "stress point's tangent coordinates; needs support_factor 2 or more)");
   }
   if (const Entry* e = m.find("load_steps")) {
     s.loadSteps = integer(*e, m);

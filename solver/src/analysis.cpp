@@ -84,7 +84,8 @@ std::string clock(double s) {
 ShellModel::ShellModel(const Scene& sc, const ParticleModel& m) : scene(sc), model(m) {
   const SolverControls& ctl = scene.solver;
   points = makeStressPoints(model);
-  stressTable = stressPointShapeFunctions(model, points, ctl.supportFactor);
+  stressTable = stressPointShapeFunctions(model, points, ctl.supportFactor,
+                                          ctl.shapeFunctionBasis == "quadratic");
   if (ctl.integrationCorrection)
     applyVariationalConsistency(model, points, stressTable, ctl.supportFactor);
   particleTable = particleShapeFunctions(model, ctl.supportFactor);

@@ -12,9 +12,6 @@
 namespace shiprk {
 namespace {
 
-using Vec4 = Eigen::Vector4d;
-using Mat4 = Eigen::Matrix4d;
-
 /// w'(r)/r of the cubic B-spline; finite at r = 0 (−8), which keeps ∂φ/∂x regular at a
 /// particle that coincides with the evaluation point.
 double windowSlopeOverR(double r) {
@@ -58,7 +55,7 @@ template <class FrameFn>
 void fillTable(const ParticleModel& model, const NeighbourLists& nb, std::span<const double> px,
                std::span<const double> py, std::span<const double> pz,
                std::span<const double> support, FrameFn frame, ShapeFunctionTable& table,
-               bool derivatives, long& failed) {
+               bool derivatives, long& failed, bool quadratic = false) {
   const long np = static_cast<long>(nb.numQueries());
   table.offset = nb.offset;
   table.particle = nb.particle;
@@ -78,8 +75,8 @@ void fillTable(const ParticleModel& model, const NeighbourLists& nb, std::span<c
         derivatives ? std::span<double>(table.dNdXi.data() + b, n) : std::span<double>();
     const std::span<double> dy =
         derivatives ? std::span<double>(table.dNdEta.data() + b, n) : std::span<double>();
-    const double rc =
-        evaluateShapeFunctions(model, {px[p], py[p], pz[p]}, e1, e2, support[p], nbrs, N, dx, dy);
+    const double rc = evaluateShapeFunctions(model, {px[p], py[p], pz[p]}, e1, e2, support[p], nbrs,
+                                             N, dx, dy, quadratic);
     if (!(rc >= kMinMomentRcond)) firstFailed = std::min(firstFailed, p);
   }
   if (firstFailed != std::numeric_limits<long>::max()) failed = firstFailed;
@@ -97,10 +94,16 @@ double cubicSplineWindow(double r) {
   return 0.0;
 }
 
-double evaluateShapeFunctions(const ParticleModel& model, const Vec3& x, const Vec3& e1,
-                              const Vec3& e2, double support, std::span<const int> neighbours,
-                              std::span<double> N, std::span<double> dNdXi,
-                              std::span<double> dNdEta) {
+namespace {
+
+/// evaluateShapeFunctions with K = 4 (bilinear [1, ξ, η, ξη]) or K = 6 (complete quadratic
+/// [1, ξ, η, ξ², ξη, η²]) basis terms.
+template <int K>
+double evaluateBasis(const ParticleModel& model, const Vec3& x, const Vec3& e1, const Vec3& e2,
+                     double support, std::span<const int> neighbours, std::span<double> N,
+                     std::span<double> dNdXi, std::span<double> dNdEta) {
+  using VecK = Eigen::Matrix<double, K, 1>;
+  using MatK = Eigen::Matrix<double, K, K>;
   const std::size_t n = neighbours.size();
   const bool deriv = !dNdXi.empty() && !dNdEta.empty();
   const double a = support, ia = 1.0 / a, ia2 = ia * ia;
@@ -109,7 +112,7 @@ double evaluateShapeFunctions(const ParticleModel& model, const Vec3& x, const V
   // units; N is unchanged because p(0) = [1 0 0 0] is invariant under that scaling. Derivatives
   // are with respect to the evaluation point x: ξ_I = (X_I − x)·e1 gives ∂ξ_I/∂x1 = −1.
   struct Terms {
-    Vec4 p, px, py;
+    VecK p, px, py;
     double phi, phix, phiy;
   };
   auto terms = [&](int I) {
@@ -120,18 +123,24 @@ double evaluateShapeFunctions(const ParticleModel& model, const Vec3& x, const V
     const double r = std::sqrt(dx * dx + dy * dy + dz * dz) * ia;
     const double A = model.area[I];
     const double s = xi * ia, q = eta * ia;
-    t.p << 1.0, s, q, s * q;
     t.phi = cubicSplineWindow(r) * A;
     // ∂r/∂x1 = −ξ/(r a²), so ∂φ/∂x1 = −A (w'(r)/r) ξ / a².
     const double wr = windowSlopeOverR(r) * A * ia2;
     t.phix = -wr * xi;
     t.phiy = -wr * eta;
-    t.px << 0.0, -ia, 0.0, -q * ia;
-    t.py << 0.0, 0.0, -ia, -s * ia;
+    if constexpr (K == 4) {
+      t.p << 1.0, s, q, s * q;
+      t.px << 0.0, -ia, 0.0, -q * ia;
+      t.py << 0.0, 0.0, -ia, -s * ia;
+    } else {
+      t.p << 1.0, s, q, s * s, s * q, q * q;
+      t.px << 0.0, -ia, 0.0, -2.0 * s * ia, -q * ia, 0.0;
+      t.py << 0.0, 0.0, -ia, 0.0, -s * ia, -2.0 * q * ia;
+    }
     return t;
   };
 
-  Mat4 M = Mat4::Zero(), Mx = Mat4::Zero(), My = Mat4::Zero();
+  MatK M = MatK::Zero(), Mx = MatK::Zero(), My = MatK::Zero();
   int active = 0;
   for (std::size_t k = 0; k < n; ++k) {
     const Terms t = terms(neighbours[k]);
@@ -139,27 +148,27 @@ double evaluateShapeFunctions(const ParticleModel& model, const Vec3& x, const V
     ++active;
     M.noalias() += t.phi * t.p * t.p.transpose();
     if (deriv) {
-      const Mat4 sym = t.px * t.p.transpose();
+      const MatK sym = t.px * t.p.transpose();
       Mx.noalias() += t.phi * (sym + sym.transpose()) + t.phix * t.p * t.p.transpose();
-      const Mat4 symy = t.py * t.p.transpose();
+      const MatK symy = t.py * t.p.transpose();
       My.noalias() += t.phi * (symy + symy.transpose()) + t.phiy * t.p * t.p.transpose();
     }
   }
-  if (active < 4) return 0.0;
+  if (active < K) return 0.0;
 
-  const Eigen::SelfAdjointEigenSolver<Mat4> eig(M);
+  const Eigen::SelfAdjointEigenSolver<MatK> eig(M);
   if (eig.info() != Eigen::Success) return 0.0;
-  const Vec4 lam = eig.eigenvalues();  // ascending
-  if (!(lam(3) > 0.0)) return 0.0;
-  const double rcond = lam(0) / lam(3);
+  const VecK lam = eig.eigenvalues();  // ascending
+  if (!(lam(K - 1) > 0.0)) return 0.0;
+  const double rcond = lam(0) / lam(K - 1);
   if (!(rcond >= kMinMomentRcond)) return std::max(rcond, 0.0);
-  const Mat4 Minv =
+  const MatK Minv =
       eig.eigenvectors() * lam.cwiseInverse().asDiagonal() * eig.eigenvectors().transpose();
 
   // N_I = bᵀ p_I φ_I with b = M⁻¹ p(0); ∂M⁻¹ = −M⁻¹ ∂M M⁻¹ gives
   // ∂N_I = −(M⁻¹ ∂M b)ᵀ p_I φ_I + bᵀ ∂p_I φ_I + bᵀ p_I ∂φ_I.
-  const Vec4 b = Minv.col(0);
-  const Vec4 cx = Minv * (Mx * b), cy = Minv * (My * b);
+  const VecK b = Minv.col(0);
+  const VecK cx = Minv * (Mx * b), cy = Minv * (My * b);
   for (std::size_t k = 0; k < n; ++k) {
     const Terms t = terms(neighbours[k]);
     if (t.phi <= 0.0) {
@@ -175,6 +184,16 @@ double evaluateShapeFunctions(const ParticleModel& model, const Vec3& x, const V
     }
   }
   return rcond;
+}
+
+}  // namespace
+
+double evaluateShapeFunctions(const ParticleModel& model, const Vec3& x, const Vec3& e1,
+                              const Vec3& e2, double support, std::span<const int> neighbours,
+                              std::span<double> N, std::span<double> dNdXi,
+                              std::span<double> dNdEta, bool quadratic) {
+  return quadratic ? evaluateBasis<6>(model, x, e1, e2, support, neighbours, N, dNdXi, dNdEta)
+                   : evaluateBasis<4>(model, x, e1, e2, support, neighbours, N, dNdXi, dNdEta);
 }
 
 std::vector<double> stressPointSupportSpacing(const ParticleModel& model,
@@ -213,7 +232,7 @@ std::vector<double> particleSupportSpacing(const ParticleModel& model) {
 }
 
 ShapeFunctionTable stressPointShapeFunctions(const ParticleModel& model, const StressPoints& points,
-                                             double supportFactor) {
+                                             double supportFactor, bool quadratic) {
   checkSupportFactor(supportFactor);
   std::vector<double> support = stressPointSupportSpacing(model, points);
   for (double& s : support) s *= supportFactor;
@@ -229,7 +248,8 @@ ShapeFunctionTable stressPointShapeFunctions(const ParticleModel& model, const S
       e2[d] = points.e2[3 * s + d];
     }
   };
-  fillTable(model, nb, points.x, points.y, points.z, support, frame, table, true, failed);
+  fillTable(model, nb, points.x, points.y, points.z, support, frame, table, true, failed,
+            quadratic);
   if (failed >= 0) {
     const std::size_t s = static_cast<std::size_t>(failed);
     const int count = nb.offset[s + 1] - nb.offset[s];
@@ -238,7 +258,7 @@ ShapeFunctionTable stressPointShapeFunctions(const ParticleModel& model, const S
         model, {points.x[s], points.y[s], points.z[s]},
         {points.e1[3 * s], points.e1[3 * s + 1], points.e1[3 * s + 2]},
         {points.e2[3 * s], points.e2[3 * s + 1], points.e2[3 * s + 2]}, support[s],
-        std::span<const int>(nb.particle.data() + nb.offset[s], count), scratch, {}, {});
+        std::span<const int>(nb.particle.data() + nb.offset[s], count), scratch, {}, {}, quadratic);
     std::ostringstream msg;
     msg << "shape functions: stress point " << s << " (cell " << s << " of component "
         << componentName(model, points.component[s]) << ") at "

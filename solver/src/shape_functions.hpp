@@ -26,8 +26,10 @@ double cubicSplineWindow(double r);
 
 /// Values and first derivatives at stress points. Throws shiprk::Error naming the stress point
 /// and its position when its moment matrix is singular (too few or collinear neighbours).
+/// quadratic: the complete quadratic basis [1, ξ, η, ξ², ξη, η²] in the point's tangent
+/// coordinates instead of the bilinear one (solver.shape_function_basis, docs/solver.md).
 ShapeFunctionTable stressPointShapeFunctions(const ParticleModel& model, const StressPoints& points,
-                                             double supportFactor);
+                                             double supportFactor, bool quadratic = false);
 
 /// Values N_J(X_I) at the particles themselves (in each particle's first component), used for
 /// physical values (û_I = Σ_J N_J(X_I) u_J) and for essential boundary conditions.
@@ -59,7 +61,7 @@ std::vector<double> particleSupportSpacing(const ParticleModel& model);
 double evaluateShapeFunctions(const ParticleModel& model, const Vec3& x, const Vec3& e1,
                               const Vec3& e2, double support, std::span<const int> neighbours,
                               std::span<double> N, std::span<double> dNdXi,
-                              std::span<double> dNdEta);
+                              std::span<double> dNdEta, bool quadratic = false);
 
 /// Moment matrices with a reciprocal condition number below this are rejected.
 inline constexpr double kMinMomentRcond = 1e-12;

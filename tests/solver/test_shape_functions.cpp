@@ -443,5 +443,36 @@ TEST(ShapeFunctions, LargeModelIsFast) {
   EXPECT_EQ(tp.numPoints(), m.numParticles());
 }
 
+// solver.shape_function_basis: quadratic. On a 30 %-jittered cloud (support factor 2.5) the
+// stress-point functions reproduce every quadratic of the tangent offsets, values and first
+// derivatives, to round-off; the bilinear basis misses ξ², η².
+TEST(ShapeFunctions, QuadraticBasisReproducesQuadraticFieldsAndTheirDerivatives) {
+  const ParticleModel m = makePlateModel(11, 11, 1.0, 1.0, 0.01, steel(), 0.3, 3);
+  const StressPoints sp = makeStressPoints(m);
+  double worst[2] = {0.0, 0.0};
+  for (const bool quadratic : {false, true}) {
+    const ShapeFunctionTable t = stressPointShapeFunctions(m, sp, 2.5, quadratic);
+    for (std::size_t s = 0; s < sp.size(); ++s) {
+      // f = ξ² + 2 ξη − η² about the point: f = 0, f,ξ = 0, f,η = 0 there.
+      double f = 0.0, fx = 0.0, fy = 0.0;
+      for (int j = t.offset[s]; j < t.offset[s + 1]; ++j) {
+        const int I = t.particle[j];
+        const double xi = m.x[I] - sp.x[s], eta = m.y[I] - sp.y[s];
+        const double v = xi * xi + 2.0 * xi * eta - eta * eta;
+        f += t.N[j] * v;
+        fx += t.dNdXi[j] * v;
+        fy += t.dNdEta[j] * v;
+      }
+      const double d = 0.1;  // spacing
+      worst[quadratic] = std::max(
+          {worst[quadratic], std::fabs(f) / (d * d), std::fabs(fx) / d, std::fabs(fy) / d});
+    }
+  }
+  std::printf("quadratic field: worst error bilinear %.2e, quadratic %.2e (of Δ², Δ)\n", worst[0],
+              worst[1]);
+  EXPECT_GT(worst[0], 1e-3);
+  EXPECT_LT(worst[1], 1e-10);
+}
+
 }  // namespace
 }  // namespace shiprk

@@ -186,6 +186,9 @@ struct SolverControls {
   /// With stabilisation: strain_gradient, which gradient components are kept: "directional"
   /// (default: ε11, γ13 along η, ε22, γ23 along ξ) or "full" (all).
   std::string strainGradientTerms = "directional";
+  /// Basis of the stress points' RK shape functions: "bilinear" [1, ξ, η, ξη] (default) or
+  /// "quadratic" [1, ξ, η, ξ², ξη, η²] in the point's tangent coordinates (docs/solver.md).
+  std::string shapeFunctionBasis = "bilinear";
   /// Variationally consistent integration: correct the stress-point derivatives so that the
   /// one-point integration satisfies the divergence identity (docs/solver.md).
   bool integrationCorrection = true;
