@@ -100,6 +100,8 @@ class ShellForces {
   /// cell-corner k follows the current cell), 0 otherwise. The hourglass work of the steps less
   /// this is what the tangent-scaled loading dissipated; it is never negative for a control that
   /// makes no energy (test Hourglass.ElasticShearLoopOfACrumpledPlateClosesTheHourglassBalance).
+  /// With the strain-gradient stabilisation its stored energy is included,
+  /// ½ Σ (M⁻¹)_ij R_i · C⁻¹ R_j dv per thickness point (dv at the reference).
   /// With perPoint, also each stress point's share (resized to the number of points).
   double hourglassStoredEnergy(const ShellState& state,
                                std::vector<double>* perPoint = nullptr) const;
