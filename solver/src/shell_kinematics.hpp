@@ -33,6 +33,7 @@
 #include "shape_functions.hpp"
 #include "shell_state.hpp"
 #include "shiprk/model.hpp"
+#include "strain_gradient.hpp"
 #include "stress_points.hpp"
 
 namespace shiprk {
@@ -114,6 +115,8 @@ class ShellForces {
   /// cell-corner k follows the current cell), 0 otherwise. The hourglass work of the steps less
   /// this is what the tangent-scaled loading dissipated; it is never negative for a control that
   /// makes no energy (test Hourglass.ElasticShearLoopOfACrumpledPlateClosesTheHourglassBalance).
+  /// With the strain-gradient stabilisation its stored energy is included,
+  /// ½ Σ (M⁻¹)_ij R_i · C⁻¹ R_j dv per thickness point (dv at the reference).
   /// With perPoint, also each stress point's share (resized to the number of points).
   double hourglassStoredEnergy(const ShellState& state,
                                std::vector<double>* perPoint = nullptr) const;
@@ -126,6 +129,15 @@ class ShellForces {
   ForceAssembly assembly() const { return assembly_; }
   /// Bytes the assembly keeps between evaluations (buffers, tables; not the force arrays).
   std::size_t assemblyBytes() const;
+
+  /// Switches the strain-gradient stabilisation on (strain_gradient.hpp; the table must match
+  /// the stress points and their CSR table). With tangent, a loading increment of the
+  /// resultants takes the step's tangent ratio φ of its thickness point (no floor), an unloading
+  /// one the elastic stiffness. Its work is reported as hourglass work.
+  void enableStrainGradient(StrainGradientTable table, bool tangent);
+  bool hasStrainGradient() const { return !sgMoment_.empty(); }
+  /// Stress points left without the strain-gradient stabilisation (singular quadratic moments).
+  std::size_t strainGradientSingular() const { return sgSingular_; }
 
   const ThicknessRule& rule() const { return rule_; }
   double hourglassCoefficient() const { return hourglassQ_; }
@@ -243,6 +255,12 @@ class ShellForces {
   /// kReproducing: elastic hourglass stiffnesses per stress point (membrane, transverse,
   /// bending: hourglassStiffness), 0 where the point has no control
   std::vector<double> hgStiffness_;
+  /// Strain-gradient stabilisation (strain_gradient.hpp): implicit second derivatives per CSR
+  /// slot and cell second moments per stress point; empty when off.
+  std::vector<double> sgNxx_, sgNxy_, sgNyy_, sgMoment_;
+  bool sgTangent_ = false;
+  bool sgDirectional_ = false;  ///< StrainGradientTerms::kDirectional
+  std::size_t sgSingular_ = 0;
   /// applyStiffness: the reference positions (x only; the fibers are the model's).
   ShellState linearState_;
   const double* linearV_ = nullptr;  ///< applyStiffness: du, dθ of the current call

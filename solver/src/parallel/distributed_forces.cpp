@@ -97,6 +97,16 @@ void gatherPointStates(const Communicator& comm, const Ownership& own, ShellStat
     const std::vector<double> all = comm.allGather(mine);
     std::copy(all.begin(), all.end(), state.hourglass.begin());
   }
+  // The strain-gradient resultants (solver.stabilisation: strain_gradient), contiguous per point.
+  if (ns > 0 && state.strainGradient.size() % ns == 0 && !state.strainGradient.empty()) {
+    const std::size_t g = state.strainGradient.size() / ns;
+    const auto at = [&](std::size_t s) {
+      return state.strainGradient.begin() + static_cast<std::ptrdiff_t>(s * g);
+    };
+    const std::vector<double> mine(at(s0), at(s1));
+    const std::vector<double> all = comm.allGather(mine);
+    std::copy(all.begin(), all.end(), state.strainGradient.begin());
+  }
 }
 
 std::size_t DistributedForces::sentSlots() const {

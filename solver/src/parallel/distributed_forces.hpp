@@ -23,8 +23,9 @@
 
 namespace shiprk::parallel {
 
-/// Every rank's own stress points' states (material, hourglass resultants) to every rank, so
-/// that the output can read all points. Collective; contiguous ranges gather in order.
+/// Every rank's own stress points' states (material, hourglass and strain-gradient resultants)
+/// to every rank, so that the output can read all points. Collective; contiguous ranges gather
+/// in order.
 void gatherPointStates(const Communicator& comm, const Ownership& own, ShellState& state);
 
 class DistributedForces : public InternalForces {
