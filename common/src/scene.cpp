@@ -1588,6 +1588,9 @@ void Parser::parseSolver(const Entry& section) {
                           "membrane_hourglass_coefficient",
                           "hourglass_basis",
                           "membrane_hourglass_curvature",
+                          "stabilisation",
+                          "strain_gradient_terms",
+                          "shape_function_basis",
                           "max_iterations",
                           "tangent_update"},
                          "the solver controls");
@@ -1686,6 +1689,30 @@ void Parser::parseSolver(const Entry& section) {
            "got '" + s.hourglassStiffness +
                "', expected elastic (robust default) or tangent (follows the material's current "
                "tangent: less stiff plastic hinges, less robust far beyond collapse)");
+  }
+  if (const Entry* e = m.find("stabilisation")) {
+    s.stabilisation = text(*e, m);
+    if (s.stabilisation != "hourglass" && s.stabilisation != "strain_gradient")
+      fail(e->line, "solver.stabilisation",
+           "got '" + s.stabilisation +
+               "', expected hourglass (default: one stress point per cell with the hourglass "
+               "control) or strain_gradient (the strain-gradient stabilisation, no coefficient)");
+  }
+  if (const Entry* e = m.find("strain_gradient_terms")) {
+    s.strainGradientTerms = text(*e, m);
+    if (s.strainGradientTerms != "directional" && s.strainGradientTerms != "full")
+      fail(e->line, "solver.strain_gradient_terms",
+           "got '" + s.strainGradientTerms +
+               "', expected directional (default: each strain along the direction it does not "
+               "differentiate) or full (every component along both directions)");
+  }
+  if (const Entry* e = m.find("shape_function_basis")) {
+    s.shapeFunctionBasis = text(*e, m);
+    if (s.shapeFunctionBasis != "bilinear" && s.shapeFunctionBasis != "quadratic")
+      fail(e->line, "solver.shape_function_basis",
+           "got '" + s.shapeFunctionBasis +
+               "', expected bilinear (default) or quadratic (the complete quadratic basis in the "
+               "stress point's tangent coordinates; needs support_factor 2 or more)");
   }
   if (const Entry* e = m.find("load_steps")) {
     s.loadSteps = integer(*e, m);

@@ -82,16 +82,26 @@ void inPlaneAxes(const Vec3& n, Vec3& t1, Vec3& t2) {
 ShellModel::ShellModel(const Scene& sc, const ParticleModel& m) : scene(sc), model(m) {
   const SolverControls& ctl = scene.solver;
   points = makeStressPoints(model);
-  stressTable = stressPointShapeFunctions(model, points, ctl.supportFactor);
+  stressTable = stressPointShapeFunctions(model, points, ctl.supportFactor,
+                                          ctl.shapeFunctionBasis == "quadratic");
   if (ctl.integrationCorrection)
     applyVariationalConsistency(model, points, stressTable, ctl.supportFactor);
   particleTable = particleShapeFunctions(model, ctl.supportFactor);
   mass = lumpedMass(model, points, stressTable);
+  // solver.stabilisation: strain_gradient replaces the hourglass control (no coefficient).
+  const bool strainGradient = ctl.stabilisation == "strain_gradient";
   forces = std::make_unique<ShellForces>(
-      model, points, stressTable, ctl.thicknessPoints, ctl.hourglassCoefficient,
-      HourglassVector::kReproducing, ctl.hourglassStiffness == "tangent",
-      HourglassOptions{ctl.membraneHourglassCoefficient, ctl.hourglassBasis == "quadratic",
-                       ctl.membraneHourglassCurvature});
+      model, points, stressTable, ctl.thicknessPoints,
+      strainGradient ? 0.0 : ctl.hourglassCoefficient, HourglassVector::kReproducing,
+      ctl.hourglassStiffness == "tangent",
+      HourglassOptions{strainGradient ? 0.0 : ctl.membraneHourglassCoefficient,
+                       ctl.hourglassBasis == "quadratic", ctl.membraneHourglassCurvature});
+  if (strainGradient) {
+    StrainGradientTable sg = strainGradientTable(model, points, stressTable, ctl.supportFactor);
+    sg.terms = ctl.strainGradientTerms == "full" ? StrainGradientTerms::kFull
+                                                 : StrainGradientTerms::kDirectional;
+    forces->enableStrainGradient(std::move(sg), ctl.hourglassStiffness == "tangent");
+  }
   loads = std::make_unique<ExternalLoads>(
       scene.loads, LoadContext{model, points, stressTable, particleTable, *forces, mass});
   constraints = std::make_unique<EssentialConstraints>();
@@ -774,6 +784,7 @@ void runExplicit(ShellModel& shell, ShellState& state, const StableStep& st, con
   info.steps = nsteps;
   info.status = "complete";
   info.wallSeconds = wallBefore + clock.elapsed();
+  stepper.releaseWorkArrays();  // not needed to write the results (fext, mext are: a checkpoint)
   try {
     output.close(info, e);
   } catch (const WriteError& ex) {

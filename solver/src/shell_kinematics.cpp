@@ -2,9 +2,12 @@
 // (seed Eqs. 3–5 for the corotational frame, Eqs. 15, 17 for the internal force and moment).
 #include "shell_kinematics.hpp"
 
+#include <omp.h>
+
 #include <Eigen/Dense>
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <cmath>
 #include <cstdio>
 #include <exception>
@@ -17,6 +20,16 @@
 namespace shiprk {
 
 namespace {
+
+std::atomic<ForceAssembly> gDefaultAssembly{ForceAssembly::kDirect};
+
+/// Two doubles in one SSE2 register (GCC/Clang vector extension): element-wise arithmetic, so a
+/// pair of running sums kept in one gives the bits of the two scalar sums.
+typedef double Vec2 __attribute__((vector_size(16)));
+
+/// Ints per block in ShellForces::tailNext_: one cache line, so that the blocks' counters do not
+/// share one.
+constexpr int kCounterStride = 16;
 
 inline void cross(const double a[3], const double b[3], double c[3]) {
   c[0] = a[1] * b[2] - a[2] * b[1];
@@ -164,6 +177,9 @@ double hourglassUpdate(bool linear, double dt, const double q[3][3], const doubl
 
 }  // namespace
 
+void setDefaultForceAssembly(ForceAssembly assembly) { gDefaultAssembly = assembly; }
+ForceAssembly defaultForceAssembly() { return gDefaultAssembly; }
+
 ThicknessRule gaussThicknessRule(int n) {
   ThicknessRule r;
   r.n = n;
@@ -213,7 +229,9 @@ ShellForces::ShellForces(const ParticleModel& model, const StressPoints& points,
       table.dNdEta.size() != table.N.size())
     throw Error("solver: stress-point shape function table does not match the stress points");
   const std::size_t nslots = table.particle.size();
-  slotMember_.resize(nslots);
+  slotMember_.particle = &table.particle;
+  slotMember_.memberOffset = &model.memberOffset;
+  slotMember_.rank.resize(nslots);
   pointMaterial_.resize(ns);
   pointThickness_.resize(ns);
   // The materials' models and failure criteria (registry), validated once here: the time loop
@@ -242,21 +260,18 @@ ShellForces::ShellForces(const ParticleModel& model, const StressPoints& points,
         throw Error("solver: stress point " + std::to_string(s) + " of component '" +
                     model.components[c].name + "' has neighbour particle " +
                     std::to_string(table.particle[j]) + " that is not a member of it");
-      slotMember_[j] = k;
+      const int rank = k - model.memberOffset[table.particle[j]];
+      if (rank > 255)
+        throw Error("solver: particle " + std::to_string(table.particle[j]) +
+                    " has more than 256 memberships");
+      slotMember_.rank[j] = static_cast<std::uint8_t>(rank);
     }
   }
   memberParticle_.resize(model.numMemberships());
   for (std::size_t i = 0; i < n; ++i)
     for (int k = model.memberOffset[i]; k < model.memberOffset[i + 1]; ++k) memberParticle_[k] = i;
-
-  // Transpose CSR: slots are visited in ascending order, so each particle's list is in
-  // (stress point, neighbour) order — the fixed summation order of the gather.
-  gatherOffset_.assign(n + 1, 0);
-  for (std::size_t j = 0; j < nslots; ++j) ++gatherOffset_[table.particle[j] + 1];
-  for (std::size_t i = 0; i < n; ++i) gatherOffset_[i + 1] += gatherOffset_[i];
-  gatherSlot_.resize(nslots);
-  std::vector<int> fill(gatherOffset_.begin(), gatherOffset_.end() - 1);
-  for (std::size_t j = 0; j < nslots; ++j) gatherSlot_[fill[table.particle[j]]++] = j;
+  for (std::size_t s = 0; s < ns; ++s)
+    maxSlots_ = std::max(maxSlots_, table.offset[s + 1] - table.offset[s]);
 
   if (!(hourglassQ_ >= 0.0))
     throw Error("solver.hourglass_coefficient: expected a number >= 0, got " +
@@ -264,7 +279,8 @@ ShellForces::ShellForces(const ParticleModel& model, const StressPoints& points,
   // Each quad cell's corners must be neighbours of its own stress point (true for ĉ > 1/√2):
   // their hourglass forces then go into the stress point's own slots, so the gather stays
   // race-free and in a fixed order.
-  cornerSlot_.assign(4 * ns, -1);
+  if (hourglassQ_ > 0.0 && hourglassVector_ == HourglassVector::kCellCorners)
+    cornerSlot_.assign(4 * ns, -1);
   if (!(hourglassQm_ >= 0.0 && hourglassQm_ <= 1.0))
     throw Error("solver.membrane_hourglass_coefficient: expected a number in [0, 1], got " +
                 std::to_string(hourglassQm_));
@@ -423,12 +439,97 @@ ShellForces::ShellForces(const ParticleModel& model, const StressPoints& points,
                     "solver.support_factor above 0.71");
     }
   }
-  buffer_.assign(6 * nslots, 0.0);
+  setAssembly(defaultForceAssembly());
   pointEnd_ = ns;
   pointWork_.assign(ns, 0.0);
   pointPlastic_.assign(ns, 0.0);
   pointHourglass_.assign(ns, 0.0);
-  linearState_.initialise(model, 0, rule_.n);
+  // The linear mode's reference configuration: the positions (interleaved); its fibers are the
+  // model's, its velocities applyStiffness's arguments (no copies).
+  linearState_.x.resize(3 * n);
+  for (std::size_t i = 0; i < n; ++i) {
+    linearState_.x[3 * i] = model.x[i];
+    linearState_.x[3 * i + 1] = model.y[i];
+    linearState_.x[3 * i + 2] = model.z[i];
+  }
+}
+
+void ShellForces::setAssembly(ForceAssembly assembly) {
+  assembly_ = assembly;
+  const std::size_t n = model_.numParticles(), nslots = table_.particle.size();
+  if (assembly != ForceAssembly::kSlotBuffer) {
+    std::vector<int>().swap(gatherOffset_);
+    std::vector<int>().swap(gatherSlot_);
+    std::vector<double>().swap(buffer_);
+    return;
+  }
+  std::vector<int>().swap(firstBlock_), std::vector<int>().swap(tailBase_);
+  std::vector<int>().swap(tailParticle_), std::vector<int>().swap(tailOffset_);
+  std::vector<int>().swap(tailPos_), std::vector<int>().swap(tailNext_);
+  std::vector<double>().swap(tail_), std::vector<double>().swap(scratch_);
+  blocks_ = 0;
+  // Transpose CSR: slots are visited in ascending order, so each particle's list is in
+  // (stress point, neighbour) order — the fixed summation order of the gather.
+  gatherOffset_.assign(n + 1, 0);
+  for (std::size_t j = 0; j < nslots; ++j) ++gatherOffset_[table_.particle[j] + 1];
+  for (std::size_t i = 0; i < n; ++i) gatherOffset_[i + 1] += gatherOffset_[i];
+  gatherSlot_.resize(nslots);
+  std::vector<int> fill(gatherOffset_.begin(), gatherOffset_.end() - 1);
+  for (std::size_t j = 0; j < nslots; ++j) gatherSlot_[fill[table_.particle[j]]++] = j;
+  buffer_.assign(6 * nslots, 0.0);
+}
+
+void ShellForces::prepareDirect(int blocks) {
+  const std::size_t n = model_.numParticles(), ns = points_.size();
+  blocks_ = std::max(blocks, 1);
+  blockSize_ = std::max<std::size_t>(1, (ns + blocks_ - 1) / blocks_);
+  // Each particle's first block: that of its lowest stress point (slots in ascending order).
+  firstBlock_.assign(n, -1);
+  for (std::size_t s = 0; s < ns; ++s)
+    for (int j = table_.offset[s]; j < table_.offset[s + 1]; ++j) {
+      int& f = firstBlock_[table_.particle[j]];
+      if (f < 0) f = static_cast<int>(s / blockSize_);
+    }
+  // Tail entries: the slots outside their particle's first block, numbered in slot order (so
+  // in block order, and within a block in the order its stress points write them).
+  tailBase_.assign(blocks_ + 1, 0);
+  std::vector<int> count(n, 0);
+  for (std::size_t s = 0; s < ns; ++s) {
+    const int blk = static_cast<int>(s / blockSize_);
+    for (int j = table_.offset[s]; j < table_.offset[s + 1]; ++j)
+      if (firstBlock_[table_.particle[j]] != blk) {
+        ++tailBase_[blk + 1];
+        ++count[table_.particle[j]];
+      }
+  }
+  for (int b = 0; b < blocks_; ++b) tailBase_[b + 1] += tailBase_[b];
+  tailParticle_.clear();
+  tailOffset_.assign(1, 0);
+  std::vector<int> fill(n, -1);
+  for (std::size_t i = 0; i < n; ++i)
+    if (count[i] > 0) {
+      fill[i] = tailOffset_.back();
+      tailParticle_.push_back(static_cast<int>(i));
+      tailOffset_.push_back(tailOffset_.back() + count[i]);
+    }
+  tailPos_.assign(tailOffset_.back(), 0);
+  int next = 0;
+  for (std::size_t s = 0; s < ns; ++s) {
+    const int blk = static_cast<int>(s / blockSize_);
+    for (int j = table_.offset[s]; j < table_.offset[s + 1]; ++j)
+      if (firstBlock_[table_.particle[j]] != blk) tailPos_[fill[table_.particle[j]]++] = next++;
+  }
+  tail_.assign(6 * static_cast<std::size_t>(tailBase_[blocks_]), 0.0);
+  tailNext_.assign(kCounterStride * blocks_, 0);
+  // One stress point's slots per block, each block's rows padded to a cache line.
+  const std::size_t rows = (6 * static_cast<std::size_t>(maxSlots_) + 7) / 8 * 8;
+  scratch_.assign(rows * blocks_, 0.0);
+}
+
+std::size_t ShellForces::assemblyBytes() const {
+  auto b = [](const auto& v) { return v.capacity() * sizeof(v[0]); };
+  return b(firstBlock_) + b(tailBase_) + b(tailParticle_) + b(tailOffset_) + b(tailPos_) +
+         b(tailNext_) + b(tail_) + b(scratch_) + b(gatherOffset_) + b(gatherSlot_) + b(buffer_);
 }
 
 void ShellForces::tangents(const std::vector<double>& x, std::size_t s, double xxi[3],
@@ -443,12 +544,82 @@ void ShellForces::tangents(const std::vector<double>& x, std::size_t s, double x
   }
 }
 
+void ShellForces::enableStrainGradient(StrainGradientTable table, bool tangent) {
+  if (table.Nxx.size() != table_.particle.size() || table.Nxy.size() != table.Nxx.size() ||
+      table.Nyy.size() != table.Nxx.size() || table.moment.size() != 3 * points_.size())
+    throw Error("solver: strain-gradient table does not match the stress points");
+  sgNxx_ = std::move(table.Nxx);
+  sgNxy_ = std::move(table.Nxy);
+  sgNyy_ = std::move(table.Nyy);
+  sgMoment_ = std::move(table.moment);
+  sgSingular_ = table.singular;
+  sgTangent_ = tangent;
+  sgDirectional_ = table.terms == StrainGradientTerms::kDirectional;
+}
+
 double ShellForces::hourglassStoredEnergy(const ShellState& state,
                                           std::vector<double>* perPoint) const {
   if (perPoint) perPoint->assign(points_.size(), 0.0);
-  if (hgStiffness_.empty() || state.hourglass.size() != kHourglassResultants * points_.size())
-    return 0.0;
   double e = 0.0;
+  const int nz = rule_.n;
+  if (!sgMoment_.empty() &&
+      state.strainGradient.size() == kStrainGradientResultants * nz * points_.size()) {
+    // ½ Σ_ij (M⁻¹)_ij R_i · C⁻¹ R_j dv per thickness point, dv at the reference (the stiffness
+    // form's: exact for elastic increments about the reference).
+    for (std::size_t s = 0; s < points_.size(); ++s) {
+      const double* M = &sgMoment_[3 * s];
+      const double det = M[0] * M[2] - M[1] * M[1];
+      if (!(det > 0.0)) continue;
+      const double mi[3] = {M[2] / det, -M[1] / det, M[0] / det};
+      const Material& mat = material(s);
+      const double E = mat.youngsModulus, nu = mat.poissonRatio, G = E / (2.0 * (1.0 + nu));
+      const double kG = mat.shearCorrection * G;
+      auto compliance = [&](const double* r, double* c) {
+        c[0] = (r[0] - nu * r[1]) / E;
+        c[1] = (r[1] - nu * r[0]) / E;
+        c[2] = r[2] / G;
+        c[3] = r[3] / kG;
+        c[4] = r[4] / kG;
+      };
+      double a1[3] = {0, 0, 0}, a2[3] = {0, 0, 0}, b1[3] = {0, 0, 0}, b2[3] = {0, 0, 0},
+             c0[3] = {0, 0, 0};
+      for (int j = table_.offset[s]; j < table_.offset[s + 1]; ++j) {
+        const int I = table_.particle[j], k = slotMember_[j];
+        const double hh = 0.5 * model_.memberThickness[k];
+        const double X[3] = {model_.x[I], model_.y[I], model_.z[I]};
+        for (int d = 0; d < 3; ++d) {
+          a1[d] += table_.dNdXi[j] * X[d];
+          a2[d] += table_.dNdEta[j] * X[d];
+          b1[d] += table_.dNdXi[j] * hh * model_.fiber[3 * k + d];
+          b2[d] += table_.dNdEta[j] * hh * model_.fiber[3 * k + d];
+          c0[d] += table_.N[j] * hh * model_.fiber[3 * k + d];
+        }
+      }
+      double es = 0.0;
+      for (int g = 0; g < nz; ++g) {
+        const double z = rule_.zeta[g];
+        double j0[3], j1[3], inv[3][3];
+        for (int d = 0; d < 3; ++d) {
+          j0[d] = a1[d] + z * b1[d];
+          j1[d] = a2[d] + z * b2[d];
+        }
+        const double dv = inverseOfColumns(j0, j1, c0, inv) * rule_.weight[g];
+        const double* R = &state.strainGradient[(s * nz + g) * kStrainGradientResultants];
+        double c[10];
+        compliance(R, c);
+        compliance(R + 5, c + 5);
+        double w = 0.0;
+        for (int k = 0; k < 5; ++k)
+          w += mi[0] * R[k] * c[k] + mi[1] * (R[k] * c[5 + k] + R[5 + k] * c[k]) +
+               mi[2] * R[5 + k] * c[5 + k];
+        es += 0.5 * w * dv;
+      }
+      if (perPoint) (*perPoint)[s] += es;
+      e += es;
+    }
+  }
+  if (hgStiffness_.empty() || state.hourglass.size() != kHourglassResultants * points_.size())
+    return e;
   for (std::size_t s = 0; s < points_.size(); ++s) {
     const double* k = &hgStiffness_[3 * s];
     const double kk[kHourglassResultants] = {k[0], k[0], k[1], k[2], k[2]};
@@ -457,7 +628,7 @@ double ShellForces::hourglassStoredEnergy(const ShellState& state,
       const double r = state.hourglass[kHourglassResultants * s + c];
       if (kk[c] > 0.0) es += 0.5 * r * r / kk[c];
     }
-    if (perPoint) (*perPoint)[s] = es;
+    if (perPoint) (*perPoint)[s] += es;
     e += es;
   }
   return e;
@@ -467,6 +638,10 @@ ShellEnergyIncrement ShellForces::update(ShellState& state, double dt, std::vect
                                          std::vector<double>& moment) {
   if (state.hourglass.size() != kHourglassResultants * points_.size())
     state.hourglass.assign(kHourglassResultants * points_.size(), 0.0);  // first call only
+  const std::size_t nsg = sgMoment_.empty() ? 0
+                                            : static_cast<std::size_t>(kStrainGradientResultants) *
+                                                  rule_.n * points_.size();
+  if (state.strainGradient.size() != nsg) state.strainGradient.assign(nsg, 0.0);  // first call
   evaluate(Mode::kUpdate, state, dt, force, moment);
   ShellEnergyIncrement e;
   // Serial sums in stress-point order: the same bits for any thread count.
@@ -481,8 +656,11 @@ ShellEnergyIncrement ShellForces::update(ShellState& state, double dt, std::vect
 
 void ShellForces::applyStiffness(const std::vector<double>& du, const std::vector<double>& dtheta,
                                  std::vector<double>& force, std::vector<double>& moment) {
-  linearState_.v = du;
-  linearState_.omega = dtheta;
+  const std::size_t n3 = 3 * model_.numParticles();
+  if (du.size() != n3 || dtheta.size() != n3)
+    throw Error("solver: applyStiffness needs 3 values per particle");
+  linearV_ = du.data();
+  linearW_ = dtheta.data();
   evaluate(Mode::kLinear, linearState_, 1.0, force, moment);
 }
 
@@ -492,26 +670,79 @@ void ShellForces::evaluate(Mode mode, ShellState& state, double dt, std::vector<
   const int nz = rule_.n;
   const bool linear = mode == Mode::kLinear;
   const double* X = state.x.data();
-  const double* Vel = state.v.data();
-  const double* W = state.omega.data();
-  const double* Y = state.fiber.data();
-  const double* Yp = state.fiberPrev.data();
+  const double* Vel = linear ? linearV_ : state.v.data();
+  const double* W = linear ? linearW_ : state.omega.data();
+  const double* Y = linear ? model_.fiber.data() : state.fiber.data();
+  const double* Yp = linear ? model_.fiber.data() : state.fiberPrev.data();
   long failedPoint = -1;
   std::string failure;
-
-  const std::size_t sBegin = std::min(pointBegin_, ns), sEnd = std::min(pointEnd_, ns);
+  // Assembly (header comment): kDirect adds into the force arrays from one block of stress
+  // points per thread; the blocks are the chunks of the static schedule, so that each runs on
+  // one thread in ascending order.
+  const bool reference = assembly_ == ForceAssembly::kSlotBuffer;
+  const int threads = std::max(1, omp_get_max_threads());
+  if (!reference && blocks_ != threads) prepareDirect(threads);
+  const std::size_t chunk =
+      reference ? std::max<std::size_t>(1, (ns + threads - 1) / threads) : blockSize_;
+  const std::size_t scratchRows = reference ? 0 : scratch_.size() / blocks_;
+  force.resize(3 * n);
+  moment.resize(3 * n);
+  double* const F = force.data();
+  double* const M = moment.data();
+  if (!reference) {
 #pragma omp parallel for schedule(static)
+    for (std::size_t i = 0; i < 3 * n; ++i) F[i] = M[i] = 0.0;
+    for (int blk = 0; blk < blocks_; ++blk) tailNext_[kCounterStride * blk] = tailBase_[blk];
+  }
+
+  // A stress-point range (setPointRange: a rank's own points) needs the slot buffer: the
+  // distributed gather reads the per-slot contributions; the direct blocks cover all points.
+  const bool allPoints = pointBegin_ == 0 && pointEnd_ >= ns;
+  if (!reference && !allPoints)
+    throw Error("solver: a stress-point range needs ForceAssembly::kSlotBuffer");
+  const std::size_t sBegin = std::min(pointBegin_, ns), sEnd = std::min(pointEnd_, ns);
+#pragma omp parallel for schedule(static, chunk)
   for (std::size_t s = sBegin; s < sEnd; ++s) {
     const int b = table_.offset[s], e = table_.offset[s + 1];
-    // Lamina sums (current, mid and velocity), each a 3-vector.
-    double a1[3] = {0, 0, 0}, a2[3] = {0, 0, 0};                       // Σ N,ξ x_I, Σ N,η x_I
-    double b1[3] = {0, 0, 0}, b2[3] = {0, 0, 0}, c0[3] = {0, 0, 0};    // fiber terms (h/2 y)
-    double bm1[3] = {0, 0, 0}, bm2[3] = {0, 0, 0}, cm[3] = {0, 0, 0};  // with y^{n+1/2}
-    double va1[3] = {0, 0, 0}, va2[3] = {0, 0, 0};
-    double vb1[3] = {0, 0, 0}, vb2[3] = {0, 0, 0}, vc[3] = {0, 0, 0};
-    for (int j = b; j < e; ++j) {
+    // This point's 6 force and moment contributions per neighbour slot.
+    double* const slots =
+        reference ? buffer_.data() + 6 * b : scratch_.data() + scratchRows * (s / chunk);
+    // Lamina sums (current, mid and velocity), each a 3-vector: the ξ and η sums of a quantity
+    // as the two lanes of one vector ({Σ N,ξ x_I, Σ N,η x_I}, ...), so that each line below is
+    // one vector multiply-add, lane by lane the same arithmetic as the scalar sums.
+    Vec2 A[3] = {}, B[3] = {}, Bm[3] = {}, Va[3] = {}, Vb[3] = {};
+    double c0[3] = {0, 0, 0}, cm[3] = {0, 0, 0}, vc[3] = {0, 0, 0};  // Σ N (h/2 y), ...
+    if (reference) {
+      // The scalar sums of before (the reference kernel: shiprk_bench --ab), the same bits.
+      double a1[3] = {0, 0, 0}, a2[3] = {0, 0, 0}, b1[3] = {0, 0, 0}, b2[3] = {0, 0, 0};
+      double bm1[3] = {0, 0, 0}, bm2[3] = {0, 0, 0}, va1[3] = {0, 0, 0}, va2[3] = {0, 0, 0};
+      double vb1[3] = {0, 0, 0}, vb2[3] = {0, 0, 0};
+      for (int j = b; j < e; ++j) {
+        const int I = table_.particle[j], k = slotMember_[j];
+        const double N = table_.N[j], Nx = table_.dNdXi[j], Ny = table_.dNdEta[j];
+        const double hh = 0.5 * model_.memberThickness[k];
+        double ym[3], w[3];
+        for (int d = 0; d < 3; ++d) ym[d] = 0.5 * (Y[3 * k + d] + Yp[3 * k + d]);
+        cross(&W[3 * I], ym, w);
+        for (int d = 0; d < 3; ++d) {
+          const double xi = X[3 * I + d], yi = hh * Y[3 * k + d], ymi = hh * ym[d];
+          const double vi = Vel[3 * I + d], wi = hh * w[d];
+          a1[d] += Nx * xi, a2[d] += Ny * xi;
+          b1[d] += Nx * yi, b2[d] += Ny * yi, c0[d] += N * yi;
+          bm1[d] += Nx * ymi, bm2[d] += Ny * ymi, cm[d] += N * ymi;
+          va1[d] += Nx * vi, va2[d] += Ny * vi;
+          vb1[d] += Nx * wi, vb2[d] += Ny * wi, vc[d] += N * wi;
+        }
+      }
+      for (int d = 0; d < 3; ++d) {
+        A[d] = Vec2{a1[d], a2[d]}, B[d] = Vec2{b1[d], b2[d]}, Bm[d] = Vec2{bm1[d], bm2[d]};
+        Va[d] = Vec2{va1[d], va2[d]}, Vb[d] = Vec2{vb1[d], vb2[d]};
+      }
+    }
+    for (int j = reference ? e : b; j < e; ++j) {
       const int I = table_.particle[j], k = slotMember_[j];
-      const double N = table_.N[j], Nx = table_.dNdXi[j], Ny = table_.dNdEta[j];
+      const double N = table_.N[j];
+      const Vec2 Nd = {table_.dNdXi[j], table_.dNdEta[j]};
       const double hh = 0.5 * model_.memberThickness[k];
       double ym[3], w[3];
       for (int d = 0; d < 3; ++d) ym[d] = 0.5 * (Y[3 * k + d] + Yp[3 * k + d]);
@@ -519,18 +750,51 @@ void ShellForces::evaluate(Mode mode, ShellState& state, double dt, std::vector<
       for (int d = 0; d < 3; ++d) {
         const double xi = X[3 * I + d], yi = hh * Y[3 * k + d], ymi = hh * ym[d];
         const double vi = Vel[3 * I + d], wi = hh * w[d];
-        a1[d] += Nx * xi, a2[d] += Ny * xi;
-        b1[d] += Nx * yi, b2[d] += Ny * yi, c0[d] += N * yi;
-        bm1[d] += Nx * ymi, bm2[d] += Ny * ymi, cm[d] += N * ymi;
-        va1[d] += Nx * vi, va2[d] += Ny * vi;
-        vb1[d] += Nx * wi, vb2[d] += Ny * wi, vc[d] += N * wi;
+        A[d] += Nd * xi;
+        B[d] += Nd * yi, c0[d] += N * yi;
+        Bm[d] += Nd * ymi, cm[d] += N * ymi;
+        Va[d] += Nd * vi;
+        Vb[d] += Nd * wi, vc[d] += N * wi;
       }
+    }
+    double a1[3], a2[3], b1[3], b2[3], bm1[3], bm2[3], va1[3], va2[3], vb1[3], vb2[3];
+    for (int d = 0; d < 3; ++d) {
+      a1[d] = A[d][0], a2[d] = A[d][1];
+      b1[d] = B[d][0], b2[d] = B[d][1];
+      bm1[d] = Bm[d][0], bm2[d] = Bm[d][1];
+      va1[d] = Va[d][0], va2[d] = Va[d][1];
+      vb1[d] = Vb[d][0], vb2[d] = Vb[d][1];
     }
     double am1[3], am2[3];
     const double half = linear ? 0.0 : 0.5 * dt;
     for (int d = 0; d < 3; ++d) {
       am1[d] = a1[d] - half * va1[d];
       am2[d] = a2[d] - half * va2[d];
+    }
+    // Strain-gradient stabilisation (strain_gradient.hpp): the same lamina sums with the
+    // implicit second derivatives, index k = ξξ, ξη, ηη; gAm the mid configuration's.
+    const bool sg = !sgMoment_.empty() && (sgMoment_[3 * s] > 0.0 || sgMoment_[3 * s + 2] > 0.0);
+    double gA[3][3] = {}, gAm[3][3] = {}, gB[3][3] = {}, gBm[3][3] = {}, gVA[3][3] = {},
+           gVB[3][3] = {};
+    if (sg) {
+      for (int j = b; j < e; ++j) {
+        const int I = table_.particle[j], k = slotMember_[j];
+        const double psi[3] = {sgNxx_[j], sgNxy_[j], sgNyy_[j]};
+        const double hh = 0.5 * model_.memberThickness[k];
+        double ym[3], w[3];
+        for (int d = 0; d < 3; ++d) ym[d] = 0.5 * (Y[3 * k + d] + Yp[3 * k + d]);
+        cross(&W[3 * I], ym, w);
+        for (int c = 0; c < 3; ++c)
+          for (int d = 0; d < 3; ++d) {
+            gA[c][d] += psi[c] * X[3 * I + d];
+            gB[c][d] += psi[c] * hh * Y[3 * k + d];
+            gBm[c][d] += psi[c] * hh * ym[d];
+            gVA[c][d] += psi[c] * Vel[3 * I + d];
+            gVB[c][d] += psi[c] * hh * w[d];
+          }
+      }
+      for (int c = 0; c < 3; ++c)
+        for (int d = 0; d < 3; ++d) gAm[c][d] = gA[c][d] - half * gVA[c][d];
     }
     double q[3][3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
     double qm[3][3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
@@ -552,6 +816,17 @@ void ShellForces::evaluate(Mode mode, ShellState& state, double dt, std::vector<
     const double ws = points_.weight[s];
     double Pa[3][3] = {{0, 0, 0}, {0, 0, 0}, {0, 0, 0}};
     double Pb[3][3] = {{0, 0, 0}, {0, 0, 0}, {0, 0, 0}};
+    // Strain gradient: the frames' derivatives along ξ, η (mid dqm, end dq), the gradient strain
+    // increments per thickness point (ξ then η, 5 each), the forces conjugate to V,ξ and V,η.
+    double dqm[2][3][3], dq[2][3][3];
+    double deg[2 * 5 * kMaxThicknessPoints], detMid[kMaxThicknessPoints];
+    double P2a[2][3][3] = {}, P2b[2][3][3] = {};
+    double sgWork = 0.0;
+    if (sg && ok)
+      for (int i = 0; i < 2; ++i) {
+        frameDerivative(am1, am2, gAm[i], gAm[i + 1], dqm[i]);
+        frameDerivative(a1, a2, gA[i], gA[i + 1], dq[i]);
+      }
     double work = 0.0, plastic = 0.0;
     HourglassTangent hgTangent;  // current-tangent scaling of the hourglass stiffness
     // Strain increments of all thickness points in the mid configuration, one material update
@@ -596,6 +871,25 @@ void ShellForces::evaluate(Mode mode, ShellState& state, double dt, std::vector<
       eps[3] = 2.0 * dt * Dl[0][2];
       eps[4] = 2.0 * dt * Dl[1][2];
       dvm[g] = detm * wg;
+      detMid[g] = detm;
+      if (sg) {
+        // J,i and V,i (columns): i = ξ: (x,ξξ, x,ξη, x,ζξ); i = η: (x,ξη, x,ηη, x,ζη).
+        double dJ[3][3], dV[3][3], rate[5];
+        for (int i = 0; i < 2; ++i) {
+          for (int d = 0; d < 3; ++d) {
+            dJ[0][d] = gAm[i][d] + z * gBm[i][d];
+            dJ[1][d] = gAm[i + 1][d] + z * gBm[i + 1][d];
+            dJ[2][d] = i == 0 ? bm1[d] : bm2[d];
+            dV[0][d] = gVA[i][d] + z * gVB[i][d];
+            dV[1][d] = gVA[i + 1][d] + z * gVB[i + 1][d];
+            dV[2][d] = i == 0 ? vb1[d] : vb2[d];
+          }
+          strainRateGradient(L, inv, dJ, dV, D, qm, dqm[i], rate);
+          for (int c = 0; c < 5; ++c)
+            deg[10 * g + 5 * i + c] =
+                sgDirectional_ && !kDirectionalTerms[5 * i + c] ? 0.0 : dt * rate[c];
+        }
+      }
     }
     if (ok && !linear) {
       const MaterialRuntime& rt = runtime_[pointMaterial_[s]];
@@ -653,21 +947,62 @@ void ShellForces::evaluate(Mode mode, ShellState& state, double dt, std::vector<
       }
       const double det = inverseOfColumns(j0, j1, c0, inv);
       const double S[3][3] = {{sl[0], sl[2], sl[3]}, {sl[2], sl[1], sl[4]}, {sl[3], sl[4], 0.0}};
-      double Sq[3][3], sg[3][3];
+      double Sq[3][3], sgl[3][3];
       for (int r = 0; r < 3; ++r)
         for (int c = 0; c < 3; ++c)
           Sq[r][c] = S[r][0] * q[0][c] + S[r][1] * q[1][c] + S[r][2] * q[2][c];
       for (int r = 0; r < 3; ++r)
         for (int c = 0; c < 3; ++c)
-          sg[r][c] = q[0][r] * Sq[0][c] + q[1][r] * Sq[1][c] + q[2][r] * Sq[2][c];
+          sgl[r][c] = q[0][r] * Sq[0][c] + q[1][r] * Sq[1][c] + q[2][r] * Sq[2][c];
       const double dv = det * wg;
       for (int r = 0; r < 3; ++r)
         for (int c = 0; c < 3; ++c) {
           const double P =
-              (sg[r][0] * inv[c][0] + sg[r][1] * inv[c][1] + sg[r][2] * inv[c][2]) * dv;
+              (sgl[r][0] * inv[c][0] + sgl[r][1] * inv[c][1] + sgl[r][2] * inv[c][2]) * dv;
           Pa[r][c] += P;
           Pb[r][c] += z * P;
         }
+      if (sg) {
+        // Stress-gradient resultants: R = C (M Δε,) in stiffness form (linear: R = C M ε,),
+        // the material's C; a loading increment (R·Δε ≥ 0) scaled by the tangent ratio.
+        const double* Mc = &sgMoment_[3 * s];  // the cell's second moments (M: the moments)
+        const double* dg = &deg[10 * g];
+        double m0[5], m1[5], r[10], Rlin[10];
+        for (int c = 0; c < 5; ++c) {
+          m0[c] = Mc[0] * dg[c] + Mc[1] * dg[5 + c];
+          m1[c] = Mc[1] * dg[c] + Mc[2] * dg[5 + c];
+        }
+        elasticStress(mat, m0, r);
+        elasticStress(mat, m1, r + 5);
+        if (sgDirectional_)  // the energy of the selected components only: R projected too
+          for (int c = 0; c < 10; ++c)
+            if (!kDirectionalTerms[c]) r[c] = 0.0;
+        double* R = Rlin;
+        if (linear) {
+          for (int c = 0; c < 10; ++c) Rlin[c] = r[c];
+        } else {
+          R = &state.strainGradient[(s * nz + g) * kStrainGradientResultants];
+          double power = 0.0;
+          for (int c = 0; c < 10; ++c) power += R[c] * dg[c];
+          const double f = sgTangent_ && power >= 0.0 ? phi[g] : 1.0;
+          const double dvw = detMid[g] * rule_.weight[g];
+          for (int c = 0; c < 10; ++c) {
+            const double o = R[c];
+            R[c] += f * r[c];
+            sgWork += 0.5 * (o + R[c]) * dg[c] * dvw;
+          }
+        }
+        double dJ[3][3];
+        for (int i = 0; i < 2; ++i) {
+          for (int d = 0; d < 3; ++d) {
+            dJ[0][d] = gA[i][d] + z * gB[i][d];
+            dJ[1][d] = gA[i + 1][d] + z * gB[i + 1][d];
+            dJ[2][d] = i == 0 ? b1[d] : b2[d];
+          }
+          strainGradientForce(R + 5 * i, q, dq[i], inv, dJ, det * rule_.weight[g], z, Pa, Pb,
+                              P2a[i], P2b[i]);
+        }
+      }
     }
     pointWork_[s] = work;
     pointPlastic_[s] = plastic;
@@ -678,10 +1013,20 @@ void ShellForces::evaluate(Mode mode, ShellState& state, double dt, std::vector<
       const double N = table_.N[j], Nx = table_.dNdXi[j], Ny = table_.dNdEta[j];
       const double hh = 0.5 * model_.memberThickness[k];
       double t[3];
-      double* out = &buffer_[6 * j];
+      double* out = slots + 6 * (j - b);
       for (int r = 0; r < 3; ++r) {
         out[r] = Pa[r][0] * Nx + Pa[r][1] * Ny;
         t[r] = Pb[r][0] * Nx + Pb[r][1] * Ny + Pa[r][2] * N;
+      }
+      if (sg) {
+        // The parts conjugate to V,ξ = [Σ Ψξξ ṽ, Σ Ψξη ṽ, Σ N,ξ w̃] and V,η.
+        const double pxx = sgNxx_[j], pxy = sgNxy_[j], pyy = sgNyy_[j];
+        for (int r = 0; r < 3; ++r) {
+          out[r] +=
+              P2a[0][r][0] * pxx + P2a[0][r][1] * pxy + P2a[1][r][0] * pxy + P2a[1][r][1] * pyy;
+          t[r] += P2b[0][r][0] * pxx + P2b[0][r][1] * pxy + P2b[1][r][0] * pxy +
+                  P2b[1][r][1] * pyy + P2a[0][r][2] * Nx + P2a[1][r][2] * Ny;
+        }
       }
       double m[3];
       cross(&Y[3 * k], t, m);
@@ -721,7 +1066,7 @@ void ShellForces::evaluate(Mode mode, ShellState& state, double dt, std::vector<
                           alpha, frameRate);
       if (!linear) pointHourglass_[s] = hw;
       for (int j = b; j < e; ++j) {
-        double* out = &buffer_[6 * j];
+        double* out = slots + 6 * (j - b);
         double fc[3];
         mf.force(alpha, &X[3 * table_.particle[j]], fc);
         for (int d = 0; d < 3; ++d) {
@@ -729,7 +1074,7 @@ void ShellForces::evaluate(Mode mode, ShellState& state, double dt, std::vector<
           out[3 + d] += hgGamma_[j] * ml[d];
         }
       }
-    } else if (ok && cornerSlot_[4 * s] >= 0) {
+    } else if (ok && !cornerSlot_.empty() && cornerSlot_[4 * s] >= 0) {
       // Hourglass control (hourglass.hpp): corners in the mid-configuration corotational frame.
       const int* cs = &cornerSlot_[4 * s];
       double p[4][3], mean[3] = {0, 0, 0}, t = 0.0;
@@ -779,13 +1124,32 @@ void ShellForces::evaluate(Mode mode, ShellState& state, double dt, std::vector<
                             fl, ml, mf, alpha, [](double*) {});
         if (!linear) pointHourglass_[s] = hw;
         for (int a = 0; a < 4; ++a) {
-          double* out = &buffer_[6 * cs[a]];
+          double* out = slots + 6 * (cs[a] - b);
           double fc[3];
           mf.force(alpha, &X[3 * table_.particle[cs[a]]], fc);
           for (int d = 0; d < 3; ++d) {
             out[d] += gamma[a] * fl[d] + fc[d];
             out[3 + d] += gamma[a] * ml[d];
           }
+        }
+      }
+    }
+    if (!linear) pointHourglass_[s] += sgWork;  // the stabilisation's work is hourglass work
+    if (!reference) {
+      // Into the particles whose first block this is; the others' slots to the tail.
+      const int blk = static_cast<int>(s / chunk);
+      int& next = tailNext_[kCounterStride * blk];
+      for (int j = b; j < e; ++j) {
+        const int I = table_.particle[j];
+        const double* in = slots + 6 * (j - b);
+        if (firstBlock_[I] == blk) {
+          for (int r = 0; r < 3; ++r) {
+            F[3 * I + r] += in[r];
+            M[3 * I + r] += in[3 + r];
+          }
+        } else {
+          double* t = &tail_[6 * static_cast<std::size_t>(next++)];
+          for (int r = 0; r < 6; ++r) t[r] = in[r];
         }
       }
     }
@@ -798,8 +1162,24 @@ void ShellForces::evaluate(Mode mode, ShellState& state, double dt, std::vector<
                   points_.x[s], points_.y[s], points_.z[s]);
     throw Error(where + failure);
   }
-  force.resize(3 * n);
-  moment.resize(3 * n);
+  if (!reference) {
+    // The particles with tail entries continue their first block's sum in slot order.
+    const std::size_t nt = tailParticle_.size();
+#pragma omp parallel for schedule(static)
+    for (std::size_t t = 0; t < nt; ++t) {
+      const std::size_t I = tailParticle_[t];
+      double f[6] = {F[3 * I], F[3 * I + 1], F[3 * I + 2], M[3 * I], M[3 * I + 1], M[3 * I + 2]};
+      for (int p = tailOffset_[t]; p < tailOffset_[t + 1]; ++p) {
+        const double* in = &tail_[6 * static_cast<std::size_t>(tailPos_[p])];
+        for (int r = 0; r < 6; ++r) f[r] += in[r];
+      }
+      for (int r = 0; r < 3; ++r) {
+        F[3 * I + r] = f[r];
+        M[3 * I + r] = f[3 + r];
+      }
+    }
+    return;
+  }
 #pragma omp parallel for schedule(static)
   for (std::size_t i = 0; i < n; ++i) {
     double f[6] = {0, 0, 0, 0, 0, 0};
@@ -808,8 +1188,8 @@ void ShellForces::evaluate(Mode mode, ShellState& state, double dt, std::vector<
       for (int r = 0; r < 6; ++r) f[r] += in[r];
     }
     for (int r = 0; r < 3; ++r) {
-      force[3 * i + r] = f[r];
-      moment[3 * i + r] = f[3 + r];
+      F[3 * i + r] = f[r];
+      M[3 * i + r] = f[3 + r];
     }
   }
 }

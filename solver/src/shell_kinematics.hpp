@@ -15,17 +15,25 @@
 //   f_I = Σ σ J⁻ᵀ [N_I,ξ, N_I,η, 0]ᵀ dv,   m_I = (h_I/2) y_I × Σ σ J⁻ᵀ [ζN_I,ξ, ζN_I,η, N_I]ᵀ dv,
 // the internal force and moment (the equation of motion is M a = f_ext − f_int).
 //
-// Assembly is gather-style: stress points write their per-neighbour contributions into a
-// preallocated CSR buffer in parallel, and each particle then sums its slots in a fixed order
-// through the transpose table, so the result does not depend on the thread count.
+// Assembly (ForceAssembly::kDirect): the stress points are cut into one contiguous block per
+// thread; a block's stress points, in ascending order, add their per-neighbour contributions
+// straight into the force and moment arrays for every particle whose lowest stress point lies in
+// the block, and into a small tail buffer (one entry per such slot, in slot order) for the slots
+// of particles whose stencils reach back into an earlier block; after the loop those particles
+// add their tail entries in slot order. Every particle's sum is therefore 0 + its slots in
+// ascending (stress point, neighbour) order, whatever the block count: the result does not depend
+// on the thread count and is bit for bit that of the per-slot buffer it replaced
+// (ForceAssembly::kSlotBuffer, kept as the reference: docs/performance.md).
 #pragma once
 
+#include <cstdint>
 #include <vector>
 
 #include "erosion.hpp"
 #include "shape_functions.hpp"
 #include "shell_state.hpp"
 #include "shiprk/model.hpp"
+#include "strain_gradient.hpp"
 #include "stress_points.hpp"
 
 namespace shiprk {
@@ -72,6 +80,14 @@ struct HourglassOptions {
   double membraneCurvatureScale = 0.0;
 };
 
+/// How ShellForces sums the stress points' contributions into the particles (header comment).
+/// Both give the same bits; kSlotBuffer is the reference implementation of before (6 doubles per
+/// CSR slot, ≈ 760 B per particle on the warship) kept for shiprk_bench --ab and the tests.
+enum class ForceAssembly { kDirect, kSlotBuffer };
+/// The assembly new ShellForces objects start with (process-wide; kDirect unless set).
+void setDefaultForceAssembly(ForceAssembly assembly);
+ForceAssembly defaultForceAssembly();
+
 class ShellForces {
  public:
   /// The model, points and table must outlive this object. table must hold derivatives.
@@ -99,12 +115,29 @@ class ShellForces {
   /// cell-corner k follows the current cell), 0 otherwise. The hourglass work of the steps less
   /// this is what the tangent-scaled loading dissipated; it is never negative for a control that
   /// makes no energy (test Hourglass.ElasticShearLoopOfACrumpledPlateClosesTheHourglassBalance).
+  /// With the strain-gradient stabilisation its stored energy is included,
+  /// ½ Σ (M⁻¹)_ij R_i · C⁻¹ R_j dv per thickness point (dv at the reference).
   /// With perPoint, also each stress point's share (resized to the number of points).
   double hourglassStoredEnergy(const ShellState& state,
                                std::vector<double>* perPoint = nullptr) const;
 
   /// Mid-surface tangents x,ξ and x,η at stress point s for the positions x (3N).
   void tangents(const std::vector<double>& x, std::size_t s, double xxi[3], double xeta[3]) const;
+
+  /// Selects the assembly (ForceAssembly); the slot buffer is allocated only while selected.
+  void setAssembly(ForceAssembly assembly);
+  ForceAssembly assembly() const { return assembly_; }
+  /// Bytes the assembly keeps between evaluations (buffers, tables; not the force arrays).
+  std::size_t assemblyBytes() const;
+
+  /// Switches the strain-gradient stabilisation on (strain_gradient.hpp; the table must match
+  /// the stress points and their CSR table). With tangent, a loading increment of the
+  /// resultants takes the step's tangent ratio φ of its thickness point (no floor), an unloading
+  /// one the elastic stiffness. Its work is reported as hourglass work.
+  void enableStrainGradient(StrainGradientTable table, bool tangent);
+  bool hasStrainGradient() const { return !sgMoment_.empty(); }
+  /// Stress points left without the strain-gradient stabilisation (singular quadratic moments).
+  std::size_t strainGradientSingular() const { return sgSingular_; }
 
   const ThicknessRule& rule() const { return rule_; }
   double hourglassCoefficient() const { return hourglassQ_; }
@@ -122,12 +155,14 @@ class ShellForces {
   // --- distributed runs (parallel/distributed_forces.hpp) ---
   /// Evaluate only the stress points [begin, end) (a rank's own) in update and applyStiffness;
   /// the other points' slot contributions and works stay as they were (zero if never
-  /// evaluated), and the forces returned are then partial. Default: all points.
+  /// evaluated), and the forces returned are then partial. Default: all points. A range other
+  /// than all points needs ForceAssembly::kSlotBuffer (evaluate throws otherwise).
   void setPointRange(std::size_t begin, std::size_t end) {
     pointBegin_ = begin;
     pointEnd_ = end;
   }
-  /// The last evaluation's contribution of every CSR slot: 6 per slot (force, moment).
+  /// The last evaluation's contribution of every CSR slot: 6 per slot (force, moment); only
+  /// under ForceAssembly::kSlotBuffer (empty under kDirect).
   const std::vector<double>& slotContributions() const { return buffer_; }
   /// The last update's internal, plastic and hourglass work per stress point [J].
   const std::vector<double>& pointInternalWork() const { return pointWork_; }
@@ -165,7 +200,16 @@ class ShellForces {
   const StressPoints& points_;
   const ShapeFunctionTable& table_;
   ThicknessRule rule_;
-  std::vector<int> slotMember_;     ///< per CSR slot
+  /// CSR slot → membership (into the model's fiber arrays): the slot's particle's first
+  /// membership plus a one-byte rank per slot (a per-slot int was 63 B per particle on the
+  /// warship).
+  struct SlotMemberships {
+    const std::vector<int>* particle = nullptr;      ///< the table's slot → particle
+    const std::vector<int>* memberOffset = nullptr;  ///< the model's particle → memberships
+    std::vector<std::uint8_t> rank;                  ///< per slot
+    int operator[](std::size_t j) const { return (*memberOffset)[(*particle)[j]] + rank[j]; }
+  };
+  SlotMemberships slotMember_;
   std::vector<int> pointMaterial_;  ///< per stress point
   /// Per material of the model: its model and failure criterion from the registry.
   struct MaterialRuntime {
@@ -178,9 +222,24 @@ class ShellForces {
   std::vector<MaterialRuntime> runtime_;
   std::vector<double> pointThickness_;  ///< per stress point: its component's thickness [m]
   std::vector<int> memberParticle_;     ///< per membership
-  std::vector<int> gatherOffset_;       ///< particle → its slots, size N+1
-  std::vector<int> gatherSlot_;         ///< slots in ascending (stress point, neighbour) order
-  std::vector<double> buffer_;          ///< 6 per slot: force, moment contribution
+  ForceAssembly assembly_ = ForceAssembly::kDirect;
+  int maxSlots_ = 0;  ///< most neighbours of one stress point
+  // kDirect (prepareDirect): blocks of blockSize_ stress points, one per thread.
+  void prepareDirect(int blocks);
+  int blocks_ = 0;                 ///< block count the tables below are for (0: none yet)
+  std::size_t blockSize_ = 0;      ///< stress points per block
+  std::vector<int> firstBlock_;    ///< per particle: block of its lowest stress point, −1 none
+  std::vector<int> tailBase_;      ///< per block: its first tail entry
+  std::vector<int> tailParticle_;  ///< particles with tail entries
+  std::vector<int> tailOffset_;    ///< tailParticle_ → its entries in tailPos_, size +1
+  std::vector<int> tailPos_;       ///< tail entries of each tail particle, ascending (slot order)
+  std::vector<int> tailNext_;      ///< per block (padded): next free tail entry while evaluating
+  std::vector<double> tail_;       ///< 6 per tail entry: force, moment contribution
+  std::vector<double> scratch_;    ///< per block: 6 × maxSlots_, one stress point's slots
+  // kSlotBuffer (the reference).
+  std::vector<int> gatherOffset_;  ///< particle → its slots, size N+1
+  std::vector<int> gatherSlot_;    ///< slots in ascending (stress point, neighbour) order
+  std::vector<double> buffer_;     ///< 6 per slot: force, moment contribution
   std::vector<double> pointWork_, pointPlastic_;  ///< per stress point, last evaluation
   std::vector<double> pointHourglass_;            ///< per stress point, last evaluation
   std::size_t pointBegin_ = 0, pointEnd_ = 0;     ///< setPointRange; the constructor: all
@@ -196,7 +255,16 @@ class ShellForces {
   /// kReproducing: elastic hourglass stiffnesses per stress point (membrane, transverse,
   /// bending: hourglassStiffness), 0 where the point has no control
   std::vector<double> hgStiffness_;
-  ShellState linearState_;  ///< reference configuration for applyStiffness
+  /// Strain-gradient stabilisation (strain_gradient.hpp): implicit second derivatives per CSR
+  /// slot and cell second moments per stress point; empty when off.
+  std::vector<double> sgNxx_, sgNxy_, sgNyy_, sgMoment_;
+  bool sgTangent_ = false;
+  bool sgDirectional_ = false;  ///< StrainGradientTerms::kDirectional
+  std::size_t sgSingular_ = 0;
+  /// applyStiffness: the reference positions (x only; the fibers are the model's).
+  ShellState linearState_;
+  const double* linearV_ = nullptr;  ///< applyStiffness: du, dθ of the current call
+  const double* linearW_ = nullptr;
 };
 
 }  // namespace shiprk

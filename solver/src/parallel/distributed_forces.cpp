@@ -64,12 +64,19 @@ DistributedForces::DistributedForces(const Communicator& comm, ShellForces& forc
     }
   for (int& q : slotPeer_)
     if (q >= 0) q = peerIndex[static_cast<std::size_t>(q)];
+  // The exchange sends slot contributions: the per-slot assembly (the direct one adds straight
+  // into the particles). Both give the serial bits.
+  previousAssembly_ = forces_.assembly();
+  forces_.setAssembly(ForceAssembly::kSlotBuffer);
   forces_.setPointRange(s0_, s1_);
   erodedEverywhere_.assign(ns, 0);
   canFail_ = forces.canFail();
 }
 
-DistributedForces::~DistributedForces() { forces_.setPointRange(0, own_.pointStart.back()); }
+DistributedForces::~DistributedForces() {
+  forces_.setPointRange(0, own_.pointStart.back());
+  forces_.setAssembly(previousAssembly_);
+}
 
 void gatherPointStates(const Communicator& comm, const Ownership& own, ShellState& state) {
   const std::size_t r = static_cast<std::size_t>(comm.rank());
@@ -89,6 +96,16 @@ void gatherPointStates(const Communicator& comm, const Ownership& own, ShellStat
                                    state.hourglass.begin() + static_cast<std::ptrdiff_t>(s1 * h));
     const std::vector<double> all = comm.allGather(mine);
     std::copy(all.begin(), all.end(), state.hourglass.begin());
+  }
+  // The strain-gradient resultants (solver.stabilisation: strain_gradient), contiguous per point.
+  if (ns > 0 && state.strainGradient.size() % ns == 0 && !state.strainGradient.empty()) {
+    const std::size_t g = state.strainGradient.size() / ns;
+    const auto at = [&](std::size_t s) {
+      return state.strainGradient.begin() + static_cast<std::ptrdiff_t>(s * g);
+    };
+    const std::vector<double> mine(at(s0), at(s1));
+    const std::vector<double> all = comm.allGather(mine);
+    std::copy(all.begin(), all.end(), state.strainGradient.begin());
   }
 }
 

@@ -1,7 +1,8 @@
 // The internal forces of a distributed explicit step (docs/parallel.md, "The distributed step"):
-// each rank evaluates its own stress points (ShellForces::setPointRange), sends the per-slot
-// force contributions of the slots that name another rank's particles to that owner, and every
-// owner sums its particles' slots in global slot order, as the serial gather does: the same
+// each rank evaluates its own stress points (ShellForces::setPointRange) with the per-slot
+// assembly (ForceAssembly::kSlotBuffer, the same bits as the serial runs' direct one), sends the
+// per-slot force contributions of the slots that name another rank's particles to that owner, and
+// every owner sums its particles' slots in global slot order, as the serial gather does: the same
 // bits for any rank count. The owned forces and the per-point works are then gathered so that
 // every rank holds the whole step's forces and energy increments.
 //
@@ -22,14 +23,16 @@
 
 namespace shiprk::parallel {
 
-/// Every rank's own stress points' states (material, hourglass resultants) to every rank, so
-/// that the output can read all points. Collective; contiguous ranges gather in order.
+/// Every rank's own stress points' states (material, hourglass and strain-gradient resultants)
+/// to every rank, so that the output can read all points. Collective; contiguous ranges gather
+/// in order.
 void gatherPointStates(const Communicator& comm, const Ownership& own, ShellState& state);
 
 class DistributedForces : public InternalForces {
  public:
-  /// `forces` evaluates the points of `own` this rank owns from now on (until destroyed: then
-  /// all again); `table` is the stress-point table `forces` was built with.
+  /// `forces` evaluates the points of `own` this rank owns from now on, into its per-slot
+  /// buffer (ForceAssembly::kSlotBuffer; until destroyed: then all again, with the assembly it
+  /// had before); `table` is the stress-point table `forces` was built with.
   DistributedForces(const Communicator& comm, ShellForces& forces, const ShapeFunctionTable& table,
                     const Ownership& own);
   ~DistributedForces() override;
@@ -48,8 +51,9 @@ class DistributedForces : public InternalForces {
   Communicator comm_;
   ShellForces& forces_;
   Ownership own_;
-  std::size_t p0_ = 0, p1_ = 0, s0_ = 0, s1_ = 0;  ///< owned particles, stress points
-  std::vector<int> gatherOffset_, gatherSlot_;     ///< particle → its slots, ascending
+  ForceAssembly previousAssembly_ = ForceAssembly::kDirect;  ///< restored by the destructor
+  std::size_t p0_ = 0, p1_ = 0, s0_ = 0, s1_ = 0;            ///< owned particles, stress points
+  std::vector<int> gatherOffset_, gatherSlot_;               ///< particle → its slots, ascending
   std::vector<int> sendPeers_, recvPeers_;
   std::vector<std::vector<int>> sendSlots_;  ///< per send peer: slots in (particle, slot) order
   std::vector<std::size_t> recvCount_;       ///< per receive peer: slots
