@@ -104,8 +104,8 @@ TEST(StaticRuns, PlasticPlateIsLoadStepIndependentAndNearTheRelaxation) {
 // at most 20 Newton iterations for its one load step, and the linear answer (the load is tiny).
 // A known gap (tests/known-gaps.cmake): the residual stalls and the increment is cut away.
 TEST(StaticRuns, ThinTwistedStripConverges) {
-  const std::string path = std::string(SHIPRK_SOURCE_DIR) +
-                           "/ship-models/validation/twisted-strip-thin.yaml";
+  const std::string path =
+      std::string(SHIPRK_SOURCE_DIR) + "/ship-models/validation/twisted-strip-thin.yaml";
   double w[2] = {0.0, 0.0};
   long iterations = 0;
   for (int k = 0; k < 2; ++k) {
