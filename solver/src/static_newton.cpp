@@ -253,16 +253,18 @@ class NewtonSystem {
   }
 
   /// Removes from v (6N, moments in the rotation slots) the moment about each particle's own
-  /// fiber, for the particles on one component only. That rotation leaves the fiber where it
-  /// is, so no configuration can answer such a moment; the force routine still makes a small
-  /// one (the bending hourglass resultants see the spin in the stress point's frame, which is
-  /// not the particle's fiber on a curved or deformed stencil), and Newton would chase it with
+  /// fiber, for the particles on one component only (also those a rotation row reaches, whose
+  /// rotation keeps its drilling part: their drilling moment left in was a residual floor of
+  /// 8 % of the load on the clamped thin twisted strip, 5e-5 without it). That rotation leaves the
+  /// fiber where it is, so no configuration can answer such a moment; the force routine still makes
+  /// a small one (the bending hourglass resultants see the spin in the stress point's frame, which
+  /// is not the particle's fiber on a curved or deformed stencil), and Newton would chase it with
   /// a stiffness that is no stiffness of the shell. A junction particle keeps all three: a
   /// rotation about one of its fibers turns the others.
   void projectDrilling(const ShellState& state, Eigen::VectorXd& v) const {
     const ParticleModel& m = shell_.model;
     for (std::size_t i = 0; i < m.numParticles(); ++i) {
-      if (!drops_[i]) continue;
+      if (m.memberOffset[i + 1] - m.memberOffset[i] != 1) continue;
       const double* y = &state.fiber[3 * m.memberOffset[i]];
       double* w = &v[6 * i + 3];
       const double c = y[0] * w[0] + y[1] * w[1] + y[2] * w[2];
@@ -280,7 +282,7 @@ class NewtonSystem {
       for (std::size_t i = 0; i < m.numParticles(); ++i) {
         const int b = static_cast<int>(6 * i);
         for (int d = 0; d < 3; ++d) pt.emplace_back(b + d, b + d, 1.0);
-        if (!drops_[i]) {
+        if (m.memberOffset[i + 1] - m.memberOffset[i] != 1) {
           for (int d = 3; d < 6; ++d) pt.emplace_back(b + d, b + d, 1.0);
           continue;
         }
