@@ -38,6 +38,13 @@ void cayleyVector(const double theta[3], double c[3]) {
   for (int d = 0; d < 3; ++d) c[d] = s * theta[d];
 }
 
+namespace {
+/// A particle on one component only (one fiber): its drilling rotation moves nothing.
+bool oneComponent(const ParticleModel& m, std::size_t i) {
+  return m.memberOffset[i + 1] - m.memberOffset[i] == 1;
+}
+}  // namespace
+
 void minimalRotation(const double fiber[3], const double theta[3], double out[3]) {
   double y[3] = {fiber[0], fiber[1], fiber[2]};
   rotateFiber(theta, y);
@@ -101,8 +108,7 @@ IncrementResidual::IncrementResidual(ShellModel& shell, double loadTime)
   // run, where it holds the spin), and a drilling part dropped after each step would undo what
   // the row asked for (the cycle left a stalled residual at a clamped root).
   dropsDrilling_.assign(n, 0);
-  for (std::size_t i = 0; i < n; ++i)
-    dropsDrilling_[i] = shell.model.memberOffset[i + 1] - shell.model.memberOffset[i] == 1;
+  for (std::size_t i = 0; i < n; ++i) dropsDrilling_[i] = oneComponent(shell.model, i);
   const ShapeFunctionTable& pt = shell.particleTable;
   for (const EssentialConstraint& c : shell.constraints->rows())
     if (c.rotation)
@@ -229,7 +235,7 @@ bool IncrementResidual::tangent(const ShellState& base, const Eigen::VectorXd& d
 namespace {
 
 using Clock = std::chrono::steady_clock;
-const double kDrill = std::getenv("SHIPRK_DRILL") ? std::atof(std::getenv("SHIPRK_DRILL")) : 1e-6;
+constexpr double kDrill = 1e-6;  // of the largest rotational diagonal, on each fiber direction
 double secondsSince(Clock::time_point t) {
   return std::chrono::duration<double>(Clock::now() - t).count();
 }
@@ -237,8 +243,7 @@ double secondsSince(Clock::time_point t) {
 /// The saddle-point matrix [K + drilling, Gᵀ; G, 0] of a Newton step.
 class NewtonSystem {
  public:
-  NewtonSystem(const ShellModel& shell, const std::vector<char>& dropsDrilling)
-      : shell_(shell), drops_(dropsDrilling) {
+  explicit NewtonSystem(const ShellModel& shell) : shell_(shell) {
     const std::size_t n = shell.model.numParticles();
     nd_ = 6 * n;
     rows_ = shell.constraints->size();
@@ -264,7 +269,7 @@ class NewtonSystem {
   void projectDrilling(const ShellState& state, Eigen::VectorXd& v) const {
     const ParticleModel& m = shell_.model;
     for (std::size_t i = 0; i < m.numParticles(); ++i) {
-      if (m.memberOffset[i + 1] - m.memberOffset[i] != 1) continue;
+      if (!oneComponent(m, i)) continue;
       const double* y = &state.fiber[3 * m.memberOffset[i]];
       double* w = &v[6 * i + 3];
       const double c = y[0] * w[0] + y[1] * w[1] + y[2] * w[2];
@@ -282,7 +287,7 @@ class NewtonSystem {
       for (std::size_t i = 0; i < m.numParticles(); ++i) {
         const int b = static_cast<int>(6 * i);
         for (int d = 0; d < 3; ++d) pt.emplace_back(b + d, b + d, 1.0);
-        if (m.memberOffset[i + 1] - m.memberOffset[i] != 1) {
+        if (!oneComponent(m, i)) {
           for (int d = 3; d < 6; ++d) pt.emplace_back(b + d, b + d, 1.0);
           continue;
         }
@@ -354,7 +359,6 @@ class NewtonSystem {
 
  private:
   const ShellModel& shell_;
-  const std::vector<char>& drops_;
   std::size_t nd_ = 0, rows_ = 0;
   std::vector<Eigen::Triplet<double>> constraintTrip_, trip_;
   Eigen::SparseMatrix<double> G_, A_, P_;
@@ -386,6 +390,7 @@ void runStaticNewton(ShellModel& shell, ShellState& state, double dt, RunOutput&
   const double tol = ctl.residualTolerance.value_or(1e-6);
   const int maxIterations = ctl.maxNewtonIterations;
   const bool alwaysFresh = ctl.tangentUpdate == "every_iteration";
+  const bool trace = std::getenv("SHIPRK_NEWTON_TRACE") != nullptr;
   for (std::size_t i = 0; i < n; ++i)
     if (!shell.prescribedSpec.empty() && shell.prescribedSpec[i] >= 0)
       throw Error(shell.scene.path, 0, "boundary",
@@ -410,7 +415,7 @@ void runStaticNewton(ShellModel& shell, ShellState& state, double dt, RunOutput&
   output.frame(state, zero);
 
   IncrementResidual residual(shell, tRef);
-  NewtonSystem system(shell, residual.dropsDrilling());
+  NewtonSystem system(shell);
   const std::size_t rows = system.rows();
   ShellState trial = state, best = state;
   Eigen::VectorXd delta = Eigen::VectorXd::Zero(nd), deltaPrev = Eigen::VectorXd::Zero(nd);
@@ -544,13 +549,13 @@ void runStaticNewton(ShellModel& shell, ShellState& state, double dt, RunOutput&
       system.projectDrilling(trial, rt);
       const double rnNew = relative(rt, lambda);
       res.residual = rnNew;
-      if (std::getenv("SHIPRK_NEWTON_TRACE"))
+      if (trace)
         std::fprintf(stderr,
                      "newton λ %.6g it %d: α %.4g residual %.6g energy %.6g (tangents %.3g s, "
                      "solves %.3g s, residuals %.3g s) solve residual %.3g\n",
                      lambda, it, bestAlpha, rnNew, res.energyNorm, tTangent, tSolve, tResidual,
                      system.lastSolveResidual());
-      if (std::getenv("SHIPRK_NEWTON_TRACE")) {
+      if (trace) {
         Eigen::Index worst = 0;
         rt.cwiseAbs().maxCoeff(&worst);
         const std::size_t p = static_cast<std::size_t>(worst / 6);
@@ -597,19 +602,7 @@ void runStaticNewton(ShellModel& shell, ShellState& state, double dt, RunOutput&
     const double target = std::min(lambda + dLambda, outputLambda);
     const double step = target - lambda;
     // Predictor: the last increment scaled to this one (a secant along the path).
-    if (dLambdaPrev > 0.0) {
-      delta = deltaPrev * (step / dLambdaPrev);
-      mu = muConverged * (target / lambda);
-    } else {
-      delta.setZero();
-      mu.setZero();
-    }
-    IncrementResult res = newton(target, alwaysFresh);
-    totalIterations += res.iterations;
-    if (!res.converged && res.keptTangent) {
-      // Retry with a new tangent at every iteration before cutting the increment.
-      output.progress("static: increment to load factor " + num(target) + " (" + res.why +
-                      ") retried with a new tangent at every iteration");
+    auto predict = [&]() {
       if (dLambdaPrev > 0.0) {
         delta = deltaPrev * (step / dLambdaPrev);
         mu = muConverged * (target / lambda);
@@ -617,6 +610,15 @@ void runStaticNewton(ShellModel& shell, ShellState& state, double dt, RunOutput&
         delta.setZero();
         mu.setZero();
       }
+    };
+    predict();
+    IncrementResult res = newton(target, alwaysFresh);
+    totalIterations += res.iterations;
+    if (!res.converged && res.keptTangent) {
+      // Retry with a new tangent at every iteration before cutting the increment.
+      output.progress("static: increment to load factor " + num(target) + " (" + res.why +
+                      ") retried with a new tangent at every iteration");
+      predict();
       res = newton(target, true);
       totalIterations += res.iterations;
     }

@@ -59,9 +59,6 @@ class IncrementResidual {
   /// the drilling part moves nothing, and left alone the compositions pile it up.
   void dropDrilling(const ShellState& base, Eigen::VectorXd& delta) const;
 
-  /// Per particle: does its rotation drop the drilling part (one component, no rotation row)?
-  const std::vector<char>& dropsDrilling() const { return dropsDrilling_; }
-
   int numColours() const { return colouring_.numColours; }
   /// ‖r‖ with the moments divided by the nominal spacing (both are then forces) [N].
   double norm(const Eigen::VectorXd& r) const;
@@ -71,6 +68,7 @@ class IncrementResidual {
   double loadTime_;
   double lengthScale_;
   ParticleColouring colouring_;
+  /// Per particle: does its rotation drop the drilling part (one component, no rotation row)?
   std::vector<char> dropsDrilling_;
   ShellState probe_;
   std::vector<double> f_, m_, fe_, me_;
