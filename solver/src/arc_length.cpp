@@ -250,7 +250,8 @@ class ShellContinuation final : public ContinuationProblem {
     tTangent += secondsSince(t0);
     if (!ok) return false;
     t0 = Clock::now();
-    const bool f = system_.factorise(K_, trial_);
+    const Eigen::VectorXd unbalanced = r_ - system_.reaction(x.tail(rows_));
+    const bool f = system_.factorise(K_, trial_, &unbalanced);
     tSolve += secondsSince(t0);
     return f;
   }

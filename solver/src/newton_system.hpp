@@ -26,15 +26,33 @@ class NewtonSystem {
   static constexpr double kDrill = 1e-6;
 
   explicit NewtonSystem(const ShellModel& shell) : shell_(shell) {
-    const std::size_t n = shell.model.numParticles();
-    nd_ = 6 * n;
+    const ParticleModel& m = shell.model;
+    nd_ = 6 * m.numParticles();
     rows_ = shell.constraints->size();
-    appendConstraintRows(*shell.constraints, shell.particleTable, nd_, constraintTrip_);
-    Eigen::SparseMatrix<double> G(rows_ + nd_, nd_);
+    // G: row r holds Σ_J N_J(X_I) d·(u_J or θ_J) for its particle I and direction d. A row on the
+    // rotations of a one-component particle holds only what turns its fiber: d − (Y·d) Y with Y
+    // its fiber in the reference configuration (a clamp then holds the two bending rotations, a
+    // symmetry plane the one that tilts the fiber out of the plane; the drilling part of d would
+    // be a condition on the neighbours' bending rotations wherever their fibers differ from I's,
+    // as on the pretwisted strip, where it stiffened the tip by 4 %).
     std::vector<Eigen::Triplet<double>> g;
-    for (const auto& t : constraintTrip_)
-      if (t.row() >= static_cast<Eigen::Index>(nd_))
-        g.emplace_back(t.row() - nd_, t.col(), t.value());
+    const ShapeFunctionTable& pt = shell.particleTable;
+    rotationRow_.assign(rows_, 0);
+    for (std::size_t r = 0; r < rows_; ++r) {
+      const EssentialConstraint& c = shell.constraints->rows()[r];
+      double d[3] = {c.direction[0], c.direction[1], c.direction[2]};
+      if (c.rotation && isOneComponent(m, c.particle)) {
+        const double* y = &m.fiber[3 * m.memberOffset[c.particle]];
+        const double yd = y[0] * d[0] + y[1] * d[1] + y[2] * d[2];
+        for (int k = 0; k < 3; ++k) d[k] -= yd * y[k];
+      }
+      rotationRow_[r] = c.rotation;
+      const int off = c.rotation ? 3 : 0;
+      for (int k = pt.offset[c.particle]; k < pt.offset[c.particle + 1]; ++k)
+        for (int a = 0; a < 3; ++a)
+          if (pt.N[k] * d[a] != 0.0)
+            g.emplace_back(static_cast<int>(r), 6 * pt.particle[k] + off + a, pt.N[k] * d[a]);
+    }
     G_.resize(rows_, nd_);
     G_.setFromTriplets(g.begin(), g.end());
   }
@@ -60,8 +78,10 @@ class NewtonSystem {
   }
 
   /// Factorises the system of tangent K with the fibers of `state` (K projected as the
-  /// residual is: PᵀKP, projectDrilling); false if singular.
-  bool factorise(const Eigen::SparseMatrix<double>& Kfull, const ShellState& state) {
+  /// residual is: PᵀKP, projectDrilling); `unbalanced`, r − Gᵀμ before the projection (6N),
+  /// adds the projection's own derivative (below). False if singular.
+  bool factorise(const Eigen::SparseMatrix<double>& Kfull, const ShellState& state,
+                 const Eigen::VectorXd* unbalanced = nullptr) {
     {
       const ParticleModel& m = shell_.model;
       std::vector<Eigen::Triplet<double>> pt;
@@ -87,12 +107,36 @@ class NewtonSystem {
       for (int d = 3; d < 6; ++d)
         rotDiag = std::max(rotDiag, std::abs(K.coeff(6 * i + d, 6 * i + d)));
     trip_.clear();
-    trip_.reserve(K.nonZeros() + 9 * nd_ / 6 + constraintTrip_.size());
+    trip_.reserve(K.nonZeros() + 18 * nd_ / 6 + 2 * G_.nonZeros() + rows_);
     for (int k = 0; k < K.outerSize(); ++k)
       for (Eigen::SparseMatrix<double>::InnerIterator it(K, k); it; ++it)
         trip_.emplace_back(static_cast<int>(it.row()), static_cast<int>(it.col()), it.value());
     appendDrillingStiffness(shell_.model, state.fiber, kDrill * (rotDiag > 0.0 ? rotDiag : 1.0),
                             trip_);
+    // The residual is P(y) v with v = r − Gᵀμ, and P turns with the fiber y: a rotation s moves y
+    // by s × y, so d(P v) holds −(y·v)(s × y) = (y·v) [y]× s besides P dv. y·v, the drilling part
+    // of the unbalanced moment, is small where nothing holds the rotation but is the reactions'
+    // drilling part where a rotation row does (a symmetry plane's reaction moment is not about
+    // the fiber): left out, the §4.4 hemisphere's increments converged by a factor 0.5 per
+    // iteration.
+    if (unbalanced) {
+      const ParticleModel& m = shell_.model;
+      for (std::size_t i = 0; i < m.numParticles(); ++i) {
+        if (!isOneComponent(m, i)) continue;
+        const double* y = &state.fiber[3 * m.memberOffset[i]];
+        const double* v = &(*unbalanced)[6 * i + 3];
+        const double c = y[0] * v[0] + y[1] * v[1] + y[2] * v[2];
+        if (c == 0.0) continue;
+        const int b = static_cast<int>(6 * i + 3);
+        // A = −d(P v)/dδ: −c [y]×.
+        trip_.emplace_back(b + 0, b + 1, c * y[2]);
+        trip_.emplace_back(b + 0, b + 2, -c * y[1]);
+        trip_.emplace_back(b + 1, b + 0, -c * y[2]);
+        trip_.emplace_back(b + 1, b + 2, c * y[0]);
+        trip_.emplace_back(b + 2, b + 0, c * y[1]);
+        trip_.emplace_back(b + 2, b + 1, -c * y[0]);
+      }
+    }
     // A translation the constraints leave free (the in-plane rigid motions of a plate held only
     // against deflection) has no stiffness either: 1e-14 of the largest translational diagonal
     // on every translation keeps the factorisation from breaking down on it. It is in the
@@ -107,7 +151,28 @@ class NewtonSystem {
       for (int d = 0; d < 3; ++d)
         trip_.emplace_back(static_cast<int>(i) + d, static_cast<int>(i) + d,
                            1e-14 * (transDiag > 0.0 ? transDiag : 1.0));
-    trip_.insert(trip_.end(), constraintTrip_.begin(), constraintTrip_.end());
+    // The constraint rows act on the rotations as the residual sees them: G P. A row on the
+    // rotations of a one-component particle's stencil would otherwise be met by drilling parts
+    // that the tangent (P K P) and the update (the drilling dropped) do not see, with nothing but
+    // the drilling regularisation to resist them (the §4.4 hemisphere's first increment stalled
+    // at a residual 3–8 × the load at any load). Two rotation rows on one particle (a symmetry
+    // plane) then span one direction of its two bending rotations, so G P is rank deficient;
+    // −ε on the multipliers' diagonal (ε = 1e-10 / the largest rotational stiffness) picks the
+    // reactions' split and leaves a row violated by 1e-10 of its reaction's rotation.
+    {
+      const Eigen::SparseMatrix<double> GP = G_ * P_;
+      for (int k = 0; k < GP.outerSize(); ++k)
+        for (Eigen::SparseMatrix<double>::InnerIterator it(GP, k); it; ++it) {
+          if (it.value() == 0.0) continue;
+          const int row = static_cast<int>(nd_ + it.row()), col = static_cast<int>(it.col());
+          trip_.emplace_back(row, col, it.value());
+          trip_.emplace_back(col, row, it.value());
+        }
+      const double eps = 1e-10 / (rotDiag > 0.0 ? rotDiag : 1.0);
+      for (std::size_t r = 0; r < rows_; ++r)
+        if (rotationRow_[r])
+          trip_.emplace_back(static_cast<int>(nd_ + r), static_cast<int>(nd_ + r), -eps);
+    }
     A_.resize(nd_ + rows_, nd_ + rows_);
     A_.setFromTriplets(trip_.begin(), trip_.end());
     A_.makeCompressed();
@@ -142,7 +207,8 @@ class NewtonSystem {
  private:
   const ShellModel& shell_;
   std::size_t nd_ = 0, rows_ = 0;
-  std::vector<Eigen::Triplet<double>> constraintTrip_, trip_;
+  std::vector<Eigen::Triplet<double>> trip_;
+  std::vector<char> rotationRow_;
   Eigen::SparseMatrix<double> G_, A_, P_;
   Eigen::SparseLU<Eigen::SparseMatrix<double>> lu_;
   Eigen::Index analysedNonZeros_ = -1;

@@ -105,17 +105,10 @@ IncrementResidual::IncrementResidual(ShellModel& shell, double loadTime)
       lengthScale_(shell.model.nominalSpacing > 0.0 ? shell.model.nominalSpacing : 1.0),
       colouring_(colourCoupledParticles(shell.coupling(), shell.model.numParticles())) {
   const std::size_t n = shell.model.numParticles();
-  // One-component particles drop the drilling rotation, unless a constraint row on rotations
-  // reaches them (its stencil): such a row holds the full rotation vector (as in the dynamic
-  // run, where it holds the spin), and a drilling part dropped after each step would undo what
-  // the row asked for (the cycle left a stalled residual at a clamped root).
+  // One-component particles drop the drilling rotation, also those a constraint row on rotations
+  // reaches: the rows act on the rotations without their drilling parts (NewtonSystem: G P).
   dropsDrilling_.assign(n, 0);
   for (std::size_t i = 0; i < n; ++i) dropsDrilling_[i] = oneComponent(shell.model, i);
-  const ShapeFunctionTable& pt = shell.particleTable;
-  for (const EssentialConstraint& c : shell.constraints->rows())
-    if (c.rotation)
-      for (int k = pt.offset[c.particle]; k < pt.offset[c.particle + 1]; ++k)
-        dropsDrilling_[pt.particle[k]] = 0;
   f_.assign(3 * n, 0.0);
   m_.assign(3 * n, 0.0);
   fe_.assign(3 * n, 0.0);
@@ -356,7 +349,8 @@ void runStaticNewton(ShellModel& shell, ShellState& state, double dt, RunOutput&
           return res;
         }
         t0 = Clock::now();
-        const bool factorised = system.factorise(K, trial);
+        const Eigen::VectorXd unbalanced = r - system.reaction(mu);
+        const bool factorised = system.factorise(K, trial, &unbalanced);
         tSolve += secondsSince(t0);
         if (!factorised) {
           res.why = "the tangent is singular (a mechanism, or past a limit point)";
