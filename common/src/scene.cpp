@@ -1595,6 +1595,7 @@ void Parser::parseSolver(const Entry& section) {
                           "max_iterations",
                           "tangent_update",
                           "line_search",
+                          "linear_solver",
                           "energy_tolerance",
                           "continuation",
                           "arc_length_steps",
@@ -1753,6 +1754,14 @@ void Parser::parseSolver(const Entry& section) {
       fail(e->line, "solver.line_search",
            "unknown line search '" + s.lineSearch + "', " + didYouMean(s.lineSearch, kinds) +
                "expected auto, none or energy");
+  }
+  if (const Entry* e = m.find("linear_solver")) {
+    s.linearSolver = text(*e, m);
+    const std::vector<std::string> kinds = {"auto", "umfpack", "sparse_lu"};
+    if (std::find(kinds.begin(), kinds.end(), s.linearSolver) == kinds.end())
+      fail(e->line, "solver.linear_solver",
+           "unknown linear solver '" + s.linearSolver + "', " + didYouMean(s.linearSolver, kinds) +
+               "expected auto, umfpack or sparse_lu");
   }
   if (const Entry* e = m.find("energy_tolerance")) {
     s.energyTolerance = positive(*e, m);

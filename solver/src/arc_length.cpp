@@ -211,7 +211,7 @@ class ShellContinuation final : public ContinuationProblem {
       : shell_(shell),
         state_(state),
         residual_(shell, loadTime),
-        system_(shell),
+        system_(shell, shell.scene.solver.linearSolver),
         nd_(static_cast<Eigen::Index>(6 * shell.model.numParticles())),
         rows_(static_cast<Eigen::Index>(system_.rows())),
         trial_(state),
@@ -224,6 +224,7 @@ class ShellContinuation final : public ContinuationProblem {
   }
 
   double loadNorm() const { return loadNorm_; }
+  const char* solverName() const { return system_.solverName(); }
   Eigen::Index size() const override { return nd_ + rows_; }
 
   bool evaluate(const Eigen::VectorXd& x, double lambda, Eigen::VectorXd& g,
@@ -267,7 +268,6 @@ class ShellContinuation final : public ContinuationProblem {
                Eigen::VectorXd& out) const override {
     Eigen::VectorXd delta(nd_);
     composeIncrement(x.head(nd_), s.head(nd_), alpha, delta);
-    residual_.dropDrilling(state_, delta);
     out.resize(x.size());
     out.head(nd_) = delta;
     out.tail(rows_) = x.tail(rows_) + alpha * s.tail(rows_);
@@ -376,13 +376,14 @@ void runArcLength(ShellModel& shell, ShellState& state, double dt, RunOutput& ou
         return true;
       },
       [&](const std::string& line) { output.progress(line); });
-  output.progress(
-      "static (arc length): " + std::to_string(res.steps) + " steps, " +
-      std::to_string(res.iterations) + " Newton iterations, " + std::to_string(res.tangents) +
-      " tangents (" + std::to_string(problem.numColours()) + " probe colours, " +
-      num(problem.tTangent) + " s), sparse LU " + num(problem.tSolve) +
-      " s, residual evaluations " + num(problem.tResidual) + " s; largest load factor " +
-      num(res.peakLambda) + ", last " + num(res.lambda) + "; " + res.stop);
+  output.progress("static (arc length): " + std::to_string(res.steps) + " steps, " +
+                  std::to_string(res.iterations) + " Newton iterations, " +
+                  std::to_string(res.tangents) + " tangents (" +
+                  std::to_string(problem.numColours()) + " probe colours, " +
+                  num(problem.tTangent) + " s), sparse LU (" + problem.solverName() + ") " +
+                  num(problem.tSolve) + " s, residual evaluations " + num(problem.tResidual) +
+                  " s; largest load factor " + num(res.peakLambda) + ", last " + num(res.lambda) +
+                  "; " + res.stop);
   info.steps = res.iterations;
   info.status = res.failed ? "stopped: " + res.stop : "complete";
   info.wallSeconds += secondsSince(wall0);

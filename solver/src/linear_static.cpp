@@ -15,7 +15,6 @@
 #include "linear_static.hpp"
 
 #include <Eigen/SparseCore>
-#include <Eigen/SparseLU>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -25,6 +24,7 @@
 #include "integrator.hpp"
 #include "j2.hpp"
 #include "shiprk/error.hpp"
+#include "sparse_direct.hpp"
 
 namespace shiprk {
 
@@ -219,13 +219,10 @@ void runLinearStatic(ShellModel& shell, ShellState& state, double dt, RunOutput&
       rhs[6 * i + 3 + d] = mext[3 * i + d];
     }
   const auto t1 = Clock::now();
-  Eigen::SparseLU<Eigen::SparseMatrix<double>> lu;
-  lu.analyzePattern(A);
-  lu.factorize(A);
-  if (lu.info() != Eigen::Success)
+  SparseDirectSolver lu(ctl.linearSolver);
+  if (!lu.factorise(A))
     throw RunError(
-        "linear static: the stiffness matrix with its constraints is singular (" +
-        lu.lastErrorMessage() +
+        "linear static: the stiffness matrix with its constraints is singular (" + lu.lastError() +
         "): the model can move without straining. Hold it against every rigid-body motion "
         "(fix, clamped or symmetry conditions in boundary_conditions), or use analysis: dynamic");
   // Two steps of iterative refinement: thin curved shells are ill-conditioned (membrane against
@@ -327,9 +324,9 @@ void runLinearStatic(ShellModel& shell, ShellState& state, double dt, RunOutput&
   output.progress("linear static: " + std::to_string(nd) + " unknowns, " + std::to_string(rows) +
                   " constraint rows, " + std::to_string(K.nonZeros()) + " stiffness entries (" +
                   std::to_string(colours) + " probe colours, assembly " + num(tAssembly) +
-                  " s), sparse LU " + num(tSolve) + " s; residual of the solve " +
-                  num(solveResidual) + ", of the force routine linearised at the solution " +
-                  num(linearResidual));
+                  " s), sparse LU (" + lu.name() + ") " + num(tSolve) +
+                  " s; residual of the solve " + num(solveResidual) +
+                  ", of the force routine linearised at the solution " + num(linearResidual));
   output.progress("linear static: strain energy " + num(e.internal) + " J (½ f·u " + num(wext) +
                   " J), of which stabilisation " + num(e.hourglass) + " J");
   output.progress(

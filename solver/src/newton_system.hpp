@@ -1,16 +1,16 @@
 // The saddle-point system of a Newton step of the static analysis (static_newton.cpp,
 // arc_length.cpp): the tangent, the drilling and translation regularisation, the scene's
-// constraint rows by Lagrange multipliers, sparse LU.
+// constraint rows by Lagrange multipliers, a sparse LU (sparse_direct.hpp).
 #pragma once
 
 #include <Eigen/Sparse>
-#include <Eigen/SparseLU>
 #include <algorithm>
 #include <cmath>
 #include <vector>
 
 #include "analysis.hpp"
 #include "linear_static.hpp"
+#include "sparse_direct.hpp"
 
 namespace shiprk {
 
@@ -25,42 +25,25 @@ class NewtonSystem {
   /// Drilling stiffness: this fraction of the largest rotational diagonal on each fiber.
   static constexpr double kDrill = 1e-6;
 
-  explicit NewtonSystem(const ShellModel& shell) : shell_(shell) {
-    const ParticleModel& m = shell.model;
-    nd_ = 6 * m.numParticles();
+  NewtonSystem(const ShellModel& shell, const std::string& linearSolver)
+      : shell_(shell), lu_(linearSolver) {
+    const std::size_t n = shell.model.numParticles();
+    nd_ = 6 * n;
     rows_ = shell.constraints->size();
-    // G: row r holds Σ_J N_J(X_I) d·(u_J or θ_J) for its particle I and direction d. A row on the
-    // rotations of a one-component particle holds only what turns its fiber: d − (Y·d) Y with Y
-    // its fiber in the reference configuration (a clamp then holds the two bending rotations, a
-    // symmetry plane the one that tilts the fiber out of the plane; the drilling part of d would
-    // be a condition on the neighbours' bending rotations wherever their fibers differ from I's,
-    // as on the pretwisted strip, where it stiffened the tip by 4 %).
+    appendConstraintRows(*shell.constraints, shell.particleTable, nd_, constraintTrip_);
+    Eigen::SparseMatrix<double> G(rows_ + nd_, nd_);
     std::vector<Eigen::Triplet<double>> g;
-    const ShapeFunctionTable& pt = shell.particleTable;
-    rotationRow_.assign(rows_, 0);
-    for (std::size_t r = 0; r < rows_; ++r) {
-      const EssentialConstraint& c = shell.constraints->rows()[r];
-      double d[3] = {c.direction[0], c.direction[1], c.direction[2]};
-      if (c.rotation && isOneComponent(m, c.particle)) {
-        const double* y = &m.fiber[3 * m.memberOffset[c.particle]];
-        const double yd = y[0] * d[0] + y[1] * d[1] + y[2] * d[2];
-        for (int k = 0; k < 3; ++k) d[k] -= yd * y[k];
-      }
-      rotationRow_[r] = c.rotation;
-      const int off = c.rotation ? 3 : 0;
-      for (int k = pt.offset[c.particle]; k < pt.offset[c.particle + 1]; ++k)
-        for (int a = 0; a < 3; ++a)
-          if (pt.N[k] * d[a] != 0.0)
-            g.emplace_back(static_cast<int>(r), 6 * pt.particle[k] + off + a, pt.N[k] * d[a]);
-    }
+    for (const auto& t : constraintTrip_)
+      if (t.row() >= static_cast<Eigen::Index>(nd_))
+        g.emplace_back(t.row() - nd_, t.col(), t.value());
     G_.resize(rows_, nd_);
     G_.setFromTriplets(g.begin(), g.end());
   }
 
   /// Removes from v (6N, moments in the rotation slots) the moment about each particle's own
-  /// fiber, for the particles on one component only (also those a rotation row reaches, whose
-  /// rotation keeps its drilling part: their drilling moment left in was a residual floor of
-  /// 8 % of the load on the clamped thin twisted strip, 5e-5 without it). That rotation leaves the
+  /// fiber, for the particles on one component only (also those a rotation row reaches: their
+  /// drilling moment left in was a residual floor of 8 % of the load on the clamped thin twisted
+  /// strip, 5e-5 without it). That rotation leaves the
   /// fiber where it is, so no configuration can answer such a moment; the force routine still makes
   /// a small one (the bending hourglass resultants see the spin in the stress point's frame, which
   /// is not the particle's fiber on a curved or deformed stencil), and Newton would chase it with
@@ -107,7 +90,7 @@ class NewtonSystem {
       for (int d = 3; d < 6; ++d)
         rotDiag = std::max(rotDiag, std::abs(K.coeff(6 * i + d, 6 * i + d)));
     trip_.clear();
-    trip_.reserve(K.nonZeros() + 18 * nd_ / 6 + 2 * G_.nonZeros() + rows_);
+    trip_.reserve(K.nonZeros() + 9 * nd_ / 6 + constraintTrip_.size());
     for (int k = 0; k < K.outerSize(); ++k)
       for (Eigen::SparseMatrix<double>::InnerIterator it(K, k); it; ++it)
         trip_.emplace_back(static_cast<int>(it.row()), static_cast<int>(it.col()), it.value());
@@ -116,9 +99,9 @@ class NewtonSystem {
     // The residual is P(y) v with v = r − Gᵀμ, and P turns with the fiber y: a rotation s moves y
     // by s × y, so d(P v) holds −(y·v)(s × y) = (y·v) [y]× s besides P dv. y·v, the drilling part
     // of the unbalanced moment, is small where nothing holds the rotation but is the reactions'
-    // drilling part where a rotation row does (a symmetry plane's reaction moment is not about
-    // the fiber): left out, the §4.4 hemisphere's increments converged by a factor 0.5 per
-    // iteration.
+    // drilling part where a rotation row reaches (a symmetry plane's reaction moment is not
+    // about the fibers of the row's stencil): left out, the §4.4 hemisphere's increments
+    // converged by a factor 0.5 per iteration at best.
     if (unbalanced) {
       const ParticleModel& m = shell_.model;
       for (std::size_t i = 0; i < m.numParticles(); ++i) {
@@ -151,37 +134,11 @@ class NewtonSystem {
       for (int d = 0; d < 3; ++d)
         trip_.emplace_back(static_cast<int>(i) + d, static_cast<int>(i) + d,
                            1e-14 * (transDiag > 0.0 ? transDiag : 1.0));
-    // The constraint rows act on the rotations as the residual sees them: G P. A row on the
-    // rotations of a one-component particle's stencil would otherwise be met by drilling parts
-    // that the tangent (P K P) and the update (the drilling dropped) do not see, with nothing but
-    // the drilling regularisation to resist them (the §4.4 hemisphere's first increment stalled
-    // at a residual 3–8 × the load at any load). Two rotation rows on one particle (a symmetry
-    // plane) then span one direction of its two bending rotations, so G P is rank deficient;
-    // −ε on the multipliers' diagonal (ε = 1e-10 / the largest rotational stiffness) picks the
-    // reactions' split and leaves a row violated by 1e-10 of its reaction's rotation.
-    {
-      const Eigen::SparseMatrix<double> GP = G_ * P_;
-      for (int k = 0; k < GP.outerSize(); ++k)
-        for (Eigen::SparseMatrix<double>::InnerIterator it(GP, k); it; ++it) {
-          if (it.value() == 0.0) continue;
-          const int row = static_cast<int>(nd_ + it.row()), col = static_cast<int>(it.col());
-          trip_.emplace_back(row, col, it.value());
-          trip_.emplace_back(col, row, it.value());
-        }
-      const double eps = 1e-10 / (rotDiag > 0.0 ? rotDiag : 1.0);
-      for (std::size_t r = 0; r < rows_; ++r)
-        if (rotationRow_[r])
-          trip_.emplace_back(static_cast<int>(nd_ + r), static_cast<int>(nd_ + r), -eps);
-    }
+    trip_.insert(trip_.end(), constraintTrip_.begin(), constraintTrip_.end());
     A_.resize(nd_ + rows_, nd_ + rows_);
     A_.setFromTriplets(trip_.begin(), trip_.end());
     A_.makeCompressed();
-    if (A_.nonZeros() != analysedNonZeros_) {
-      lu_.analyzePattern(A_);
-      analysedNonZeros_ = A_.nonZeros();
-    }
-    lu_.factorize(A_);
-    return lu_.info() == Eigen::Success;
+    return lu_.factorise(A_);
   }
 
   /// [δ; δμ] for the right-hand side [r; c], with up to 3 steps of iterative refinement (thin
@@ -203,15 +160,14 @@ class NewtonSystem {
   std::size_t rows() const { return rows_; }
   double lastSolveResidual() const { return lastSolveResidual_; }
   std::size_t unknowns() const { return nd_; }
+  const char* solverName() const { return lu_.name(); }
 
  private:
   const ShellModel& shell_;
   std::size_t nd_ = 0, rows_ = 0;
-  std::vector<Eigen::Triplet<double>> trip_;
-  std::vector<char> rotationRow_;
+  std::vector<Eigen::Triplet<double>> constraintTrip_, trip_;
   Eigen::SparseMatrix<double> G_, A_, P_;
-  Eigen::SparseLU<Eigen::SparseMatrix<double>> lu_;
-  Eigen::Index analysedNonZeros_ = -1;
+  SparseDirectSolver lu_;
   double lastSolveResidual_ = 0.0;
 };
 

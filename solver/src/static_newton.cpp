@@ -19,7 +19,6 @@
 // on the residual norm guards them, and an increment that does not converge is cut.
 #include "static_newton.hpp"
 
-#include <Eigen/SparseLU>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -59,17 +58,6 @@ void minimalRotation(const double fiber[3], const double theta[3], double out[3]
   for (int d = 0; d < 3; ++d) out[d] = f * ax[d];
 }
 
-void IncrementResidual::dropDrilling(const ShellState& base, Eigen::VectorXd& delta) const {
-  const ParticleModel& m = shell_.model;
-  for (std::size_t i = 0; i < m.numParticles(); ++i) {
-    const int k0 = m.memberOffset[i];
-    if (!dropsDrilling_[i]) continue;
-    double th[3] = {delta[6 * i + 3], delta[6 * i + 4], delta[6 * i + 5]}, eff[3];
-    minimalRotation(&base.fiber[3 * k0], th, eff);
-    for (int d = 0; d < 3; ++d) delta[6 * i + 3 + d] = eff[d];
-  }
-}
-
 void composeIncrement(const Eigen::VectorXd& delta, const Eigen::VectorXd& step, double alpha,
                       Eigen::VectorXd& out) {
   const Eigen::Index n = delta.size() / 6;
@@ -105,8 +93,18 @@ IncrementResidual::IncrementResidual(ShellModel& shell, double loadTime)
       lengthScale_(shell.model.nominalSpacing > 0.0 ? shell.model.nominalSpacing : 1.0),
       colouring_(colourCoupledParticles(shell.coupling(), shell.model.numParticles())) {
   const std::size_t n = shell.model.numParticles();
-  // One-component particles drop the drilling rotation, also those a constraint row on rotations
-  // reaches: the rows act on the rotations without their drilling parts (NewtonSystem: G P).
+  // Every one-component particle's update sees its rotation without the drilling part
+  // (minimalRotation in evaluate), as the tangent (P K P) and the residual (projectDrilling) do.
+  // The increment itself keeps the drilling parts: the constraint rows hold whole rotation
+  // vectors, as in linear_static and the dynamic runs, and where a row on rotations reaches a
+  // stencil the solve meets part of it with drilling rotations. Dropping them after each
+  // Newton step (as this code did) undid that part at every iteration (the §4.4 hemisphere's
+  // increments stalled); where the update saw them instead (the stencil particles kept their
+  // whole rotation), the tangent did not, and §4.4's first increment stalled at a residual
+  // 3–8 × the load at any load. Rows on the rotations without their drilling parts (G P, or
+  // projected on the constrained particle's fiber) were tried: they lock curved shells at
+  // symmetry planes (the obstacle course's hemisphere 0.04 of the reference, the pinched
+  // cylinder 0.58).
   dropsDrilling_.assign(n, 0);
   for (std::size_t i = 0; i < n; ++i) dropsDrilling_[i] = oneComponent(shell.model, i);
   f_.assign(3 * n, 0.0);
@@ -292,7 +290,7 @@ void runStaticNewton(ShellModel& shell, ShellState& state, double dt, RunOutput&
   output.frame(state, zero);
 
   IncrementResidual residual(shell, tRef);
-  NewtonSystem system(shell);
+  NewtonSystem system(shell, ctl.linearSolver);
   const std::size_t rows = system.rows();
   ShellState trial = state, best = state;
   Eigen::VectorXd delta = Eigen::VectorXd::Zero(nd), deltaPrev = Eigen::VectorXd::Zero(nd);
@@ -424,7 +422,6 @@ void runStaticNewton(ShellModel& shell, ShellState& state, double dt, RunOutput&
       const double bestAlpha = alpha;
       composeIncrement(delta, dStep, bestAlpha, deltaTry);
       delta = deltaTry;
-      residual.dropDrilling(state, delta);
       mu += bestAlpha * muStep;
       t0 = Clock::now();
       residual.evaluate(state, delta, lambda, trial, r);
@@ -585,9 +582,9 @@ void runStaticNewton(ShellModel& shell, ShellState& state, double dt, RunOutput&
   output.progress("static: " + std::to_string(increments) + " increments, " +
                   std::to_string(totalIterations) + " Newton iterations, " +
                   std::to_string(tangents) + " tangents (" + std::to_string(residual.numColours()) +
-                  " probe colours, " + num(tTangent) + " s), sparse LU " + num(tSolve) +
-                  " s, residual evaluations " + num(tResidual) + " s; " + std::to_string(nd) +
-                  " unknowns, " + std::to_string(rows) + " constraint rows");
+                  " probe colours, " + num(tTangent) + " s), sparse LU (" + system.solverName() +
+                  ") " + num(tSolve) + " s, residual evaluations " + num(tResidual) + " s; " +
+                  std::to_string(nd) + " unknowns, " + std::to_string(rows) + " constraint rows");
   info.steps = totalIterations;
   info.status = "complete";
   info.wallSeconds += secondsSince(wall0);

@@ -54,11 +54,6 @@ class IncrementResidual {
   bool tangent(const ShellState& base, const Eigen::VectorXd& delta, double lambda,
                const Eigen::VectorXd& r0, Eigen::SparseMatrix<double>& K);
 
-  /// Replaces the rotation of each one-component particle in delta by the rotation without
-  /// turning about the fiber that carries its base fiber to the same place (minimalRotation):
-  /// the drilling part moves nothing, and left alone the compositions pile it up.
-  void dropDrilling(const ShellState& base, Eigen::VectorXd& delta) const;
-
   int numColours() const { return colouring_.numColours; }
   /// ‖r‖ with the moments divided by the nominal spacing (both are then forces) [N].
   double norm(const Eigen::VectorXd& r) const;

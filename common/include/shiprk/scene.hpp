@@ -209,6 +209,9 @@ struct SolverControls {
   /// searches along the step for a root of the energy δ·r (Crisfield); "auto" (default) starts
   /// with the mode that converged the last increment and retries a failed one with the other.
   std::string lineSearch = "auto";
+  /// static and linear_static: the sparse direct solver, "auto" (default: UMFPACK where the
+  /// build has it and the BLAS is OpenBLAS, else SparseLU), "umfpack" or "sparse_lu".
+  std::string linearSolver = "auto";
   /// static: an increment has also converged when the energy norm |δ·r| of an iteration falls
   /// to this fraction of its first iteration's (the residual's round-off floor of thin shells).
   double energyTolerance = 1e-12;
