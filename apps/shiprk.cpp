@@ -312,7 +312,7 @@ std::string modelSceneMismatch(const shiprk::ParticleModel& model, const shiprk:
 /// `shiprk run` on ranks 1 … N−1 of a distributed run (docs/parallel.md): rank 0 takes the
 /// folder, logs, meshes and writes; these wait for its model, then compute their part quietly.
 int cmdRunFollower(const GlobalOptions& g, const std::string& scenePath, std::string modelPath,
-                   bool checkOnly) {
+                   bool checkOnly, bool restart) {
   const auto scene = readScene(scenePath);
   shiprk::mpiBarrier();  // rank 0 has the model
   if (modelPath.empty()) modelPath = (fs::path(g.outDir) / "model.h5").string();
@@ -321,18 +321,20 @@ int cmdRunFollower(const GlobalOptions& g, const std::string& scenePath, std::st
   opt.threads = threadsOf(g);
   opt.checkOnly = checkOnly;
   opt.quiet = true;
-  shiprk::runAnalysis(scene, model, opt);
-  return 0;
+  // The checkpoint's schedule and signals are agreed by every rank; rank 0 writes it, every
+  // rank reads it on --restart (docs/parallel.md).
+  opt.checkpointPath = (fs::path(g.outDir) / "checkpoint.h5").string();
+  opt.restart = restart;
+  opt.handleSignals = true;
+  const auto info = shiprk::runAnalysis(scene, model, opt);
+  return info.signal != 0 ? kExitStopped : 0;
 }
 
 int cmdRun(const GlobalOptions& g, const std::string& scenePath, std::string modelPath,
            bool checkOnly, bool restart) {
   const int ranks = shiprk::mpiSize();
-  if (ranks > 1 && restart)
-    throw UsageError("--restart: distributed runs write no checkpoints yet (" +
-                     std::to_string(ranks) + " ranks; docs/parallel.md)");
   if (ranks > 1 && shiprk::mpiRank() != 0)
-    return cmdRunFollower(g, scenePath, modelPath, checkOnly);
+    return cmdRunFollower(g, scenePath, modelPath, checkOnly, restart);
   lockOutputFolder(g.outDir);
   gLog = std::make_unique<RunLog>(fs::path(g.outDir) / "run.log");
   logLine("shiprk " + std::string(SHIPRK_VERSION) + " run " + scenePath + " -o " + g.outDir +
@@ -375,7 +377,7 @@ int cmdRun(const GlobalOptions& g, const std::string& scenePath, std::string mod
     copy << scene.text;
   }
   if (ranks > 1) {  // the other ranks read the model now (cmdRunFollower)
-    say(g, "run: " + std::to_string(ranks) + " ranks (docs/parallel.md); no checkpoints");
+    say(g, "run: " + std::to_string(ranks) + " ranks (docs/parallel.md)");
     shiprk::mpiBarrier();
   }
   const shiprk::RunEstimate estimate = shiprk::estimateRun(model, scene);
@@ -387,9 +389,9 @@ int cmdRun(const GlobalOptions& g, const std::string& scenePath, std::string mod
   opt.threads = threadsOf(g);
   opt.verbose = g.verbose;
   opt.checkOnly = checkOnly;
-  opt.checkpointPath = ranks > 1 ? std::string() : checkpointPath;
+  opt.checkpointPath = checkpointPath;
   opt.restart = restart;
-  opt.handleSignals = ranks == 1;
+  opt.handleSignals = true;
   // Progress goes to the log always and to the terminal unless -q.
   opt.quiet = false;
   const bool quiet = g.quiet;

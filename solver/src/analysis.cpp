@@ -803,8 +803,14 @@ void runExplicit(ShellModel& shell, ShellState& state, const StableStep& st, con
   OutputHook out(shell, output, loop, checkpoints);
   ProgressHook progress(shell, output, loop, info, clock, wallBefore, watch.floor());
   StateSync sync(out);
-  if (distributed)
+  if (distributed) {
     progress.agreeAcross([&comm](bool due) { return comm.max(due ? 1.0 : 0.0) > 0.0; }, syncPoints);
+    // Every rank gathers what the checkpoint holds; rank 0 writes it (in global order, the
+    // serial checkpoint's datasets): any rank count, or the serial build, can continue it.
+    checkpoints.agreeAcross([&comm](double v) { return comm.max(v); },
+                            [](const StepView& v) { v.stepper.gatherCheckpointState(v.state); },
+                            comm.rank() == 0);
+  }
   if (!options.restart) {
     output.startSpool();
     stepper.start(state, e);
@@ -825,6 +831,8 @@ void runExplicit(ShellModel& shell, ShellState& state, const StableStep& st, con
   info.steps = nsteps;
   info.status = "complete";
   info.wallSeconds = wallBefore + clock.elapsed();
+  // Distributed: the last step's output gathered the state; the loads too, for writeFinal.
+  if (distributed && checkpoints.active()) stepper.gatherCheckpointState(state);
   stepper.releaseWorkArrays();  // not needed to write the results (fext, mext are: a checkpoint)
   try {
     output.close(info, e);
@@ -834,8 +842,9 @@ void runExplicit(ShellModel& shell, ShellState& state, const StableStep& st, con
     checkpoints.writeFinal(StepView{nsteps, nsteps, state.time, plan.dt, true, state, e, stepper});
     throw WriteError(ex.what() + checkpoints.intact());
   }
-  syncPoints(state);           // the closing lines read every point
-  if (checkpoints.active()) {  // the results are complete: the checkpoint and frames are not needed
+  syncPoints(state);  // the closing lines read every point
+  // The results are complete: the checkpoint and frames are not needed.
+  if (checkpoints.active() && checkpoints.writes()) {
     std::error_code ec;
     std::filesystem::remove(cpPath, ec);
     std::filesystem::remove(cpPath + ".tmp", ec);  // left by a run killed while writing one
@@ -876,9 +885,6 @@ RunInfo runAnalysis(const Scene& scene, const ParticleModel& model, const RunOpt
                   "a " + scene.solver.analysis + " analysis runs on one rank only (" +
                       std::to_string(comm.size()) +
                       " ranks here): distributed runs are explicit dynamics (docs/parallel.md)");
-    if (!options.checkpointPath.empty() || options.restart)
-      throw Error("checkpoints are not written by distributed runs yet (" +
-                  std::to_string(comm.size()) + " ranks; docs/parallel.md): run without them");
   }
   const RunClock clock;
   // gmsh (and others) may have reset the OpenMP thread count of the process.

@@ -204,20 +204,35 @@ bool CheckpointHook::endOfStep(const StepView& v) {
   if (!active() || v.last) return true;
   const SolverControls& ctl = shell_.scene.solver;
   const long step = v.step, nsteps = v.nsteps;
-  int stop = StopSignals::pending();
-  if (options_.stopAfterStep == step) stop = SIGTERM;
-  bool due = stop != 0 || (ctl.checkpointSteps > 0 && step % ctl.checkpointSteps == 0);
-  if (!due && ctl.checkpointInterval > 0.0 && (step & 15) == 0)
-    due = clock_.elapsed() - lastCheckpoint_ >= ctl.checkpointInterval;
+  const bool sixteenth = (step & 15) == 0;
+  int signal = StopSignals::pending();
+  bool clockDue = ctl.checkpointInterval > 0.0 && sixteenth &&
+                  clock_.elapsed() - lastCheckpoint_ >= ctl.checkpointInterval;
+  if (agree_) {
+    // Each rank has its own signal and clock: every 16th step the ranks agree on the largest
+    // signal and on whether any rank's interval is up (one max-reduction of 2·signal + due).
+    if (sixteenth) {
+      const double agreed = agree_(2.0 * signal + (clockDue ? 1.0 : 0.0));
+      signal = static_cast<int>(agreed / 2.0);
+      clockDue = agreed - 2.0 * signal > 0.0;
+    } else {
+      signal = 0;  // noticed at the next 16th step
+    }
+  }
+  int stop = signal;
+  if (options_.stopAfterStep == step) stop = SIGTERM;  // the same step on every rank
+  const bool due =
+      stop != 0 || (ctl.checkpointSteps > 0 && step % ctl.checkpointSteps == 0) || clockDue;
   if (!due) return true;
   const double w0 = clock_.elapsed();
   loop_.step = step;
   loop_.wallSeconds = wallBefore_ + w0;
-  guardWrite([&] { write(v); }, intact());
+  if (gather_) gather_(v);  // every rank: what the checkpoint holds, to the writing rank
+  if (writes_) guardWrite([&] { write(v); }, intact());
   checkpointStep_ = step;
   lastCheckpoint_ = clock_.elapsed();
   std::error_code ec;
-  const auto bytes = std::filesystem::file_size(path_, ec);
+  const auto bytes = writes_ ? std::filesystem::file_size(path_, ec) : 0;
   output_.progress("checkpoint: step " + std::to_string(step) + " of " + std::to_string(nsteps) +
                    " (t = " + num(v.time) + " s) in " + path_ + ", " +
                    std::to_string(ec ? 0 : bytes) + " bytes in " + clockText(lastCheckpoint_ - w0) +
@@ -236,7 +251,7 @@ bool CheckpointHook::endOfStep(const StepView& v) {
 }
 
 void CheckpointHook::writeFinal(const StepView& v) {
-  if (!active()) return;
+  if (!active() || !writes_) return;
   try {
     loop_.step = v.nsteps;
     loop_.wallSeconds = info_.wallSeconds;

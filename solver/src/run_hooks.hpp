@@ -68,12 +68,24 @@ class CheckpointHook : public StepHook {
   void begin(const StepView& v) override;
   bool endOfStep(const StepView& v) override;
   bool active() const { return !path_.empty(); }
+  /// Whether this rank writes (and removes) the checkpoint file: rank 0 of a distributed run.
+  bool writes() const { return writes_; }
   /// "; the last checkpoint PATH (step S) is intact: ..." or "; no checkpoint was written yet".
   std::string intact() const;
   /// The checkpoint of the finished run whose results could not be written (best effort).
   void writeFinal(const StepView& v);
   /// The signal that stopped the run (0: none).
   int stoppedBy() const { return stop_; }
+  /// Distributed runs: a signal and the wall-clock interval, which each rank sees on its own,
+  /// are agreed across the ranks every 16 steps (`agree` is the max-reduction, collective);
+  /// `gather` completes the state before a checkpoint (collective), and only the rank with
+  /// `writes` writes and removes the file.
+  void agreeAcross(std::function<double(double)> agree, std::function<void(const StepView&)> gather,
+                   bool writes) {
+    agree_ = std::move(agree);
+    gather_ = std::move(gather);
+    writes_ = writes;
+  }
 
  private:
   void write(const StepView& v);
@@ -90,6 +102,9 @@ class CheckpointHook : public StepHook {
   long checkpointStep_;  ///< step of the last good checkpoint, 0: none
   double lastCheckpoint_;
   int stop_ = 0;
+  std::function<double(double)> agree_;
+  std::function<void(const StepView&)> gather_;
+  bool writes_ = true;
 };
 
 /// History samples and frames at the output times; the hourglass energy warning (once).

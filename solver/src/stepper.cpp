@@ -173,6 +173,13 @@ void CentralDifference::gatherState(ShellState& state) {
   if (dist_) dist_->gatherState(state, vOld_, wOld_);
 }
 
+void CentralDifference::gatherCheckpointState(ShellState& state) {
+  if (!dist_) return;
+  dist_->gatherState(state, vOld_, wOld_);
+  dist_->gatherParticles(fext_);
+  dist_->gatherParticles(mext_);
+}
+
 const std::vector<double>& CentralDifference::fullStepVelocity(const ShellState& state) {
   const std::size_t n3 = state.v.size();
   for (std::size_t i = 0; i < n3; ++i) vFull_[i] = 0.5 * (vOld_[i] + state.v[i]);

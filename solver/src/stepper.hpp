@@ -101,6 +101,9 @@ class StepDistribution {
   /// stepper's previous velocities `vOld`, `wOld` (the output reads all). Collective.
   virtual void gatherState(ShellState& state, std::vector<double>& vOld,
                            std::vector<double>& wOld) = 0;
+  /// A per-particle array (3 per particle) whose own entries are current here, whole on every
+  /// rank (the external loads for a checkpoint). Collective.
+  virtual void gatherParticles(std::vector<double>& a) = 0;
   /// Around each step (the per-rank timings count what happens between them).
   virtual void beginStep() = 0;
   virtual void endStep() = 0;
@@ -141,6 +144,9 @@ class CentralDifference {
   /// output reads them; the previous velocities too, for fullStepVelocity). Collective; nothing
   /// without a distribution.
   void gatherState(ShellState& state);
+  /// gatherState and the external force and moment (fext, mext): what a checkpoint holds, whole
+  /// on every rank. Collective; nothing without a distribution.
+  void gatherCheckpointState(ShellState& state);
   bool distributed() const { return dist_ != nullptr; }
 
   /// Frees the loop's work arrays (internal forces, old and full-step velocities, old loads)

@@ -5,7 +5,9 @@
 // so each can check the global answer itself.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <csignal>
 #include <cstdint>
 #include <cstring>
 #include <filesystem>
@@ -275,14 +277,20 @@ Ownership randomCuts(std::size_t points, std::size_t particles, int ranks, unsig
   return bad;
 }
 
-/// A jittered plastic plate, simply supported, under a follower pressure that yields it.
-TEST(MpiStep, PlasticPlateWithFollowerPressureIsTheSerialBits) {
-  const Communicator c = Communicator::world();
+/// A scene and its model (the fixtures below).
+struct Case {
+  ParticleModel model;
+  Scene scene;
+};
+
+/// A jittered plastic plate (15 × 13 particles), simply supported, under a pressure of 3 MPa
+/// (a follower load if `follower`) that yields it; end time 1 s.
+Case plasticPlate(const std::string& name, bool follower) {
   Material m = elasticSteel();
   m.yieldStress = 2.5e8;
-  const ParticleModel model = makePlateModel(15, 13, 0.6, 0.5, 0.004, m, 0.25, 7);
-  Scene sc;
-  sc.path = "mpi-plate";
+  Case k{makePlateModel(15, 13, 0.6, 0.5, 0.004, m, 0.25, 7), Scene()};
+  Scene& sc = k.scene;
+  sc.path = name;
   BoundarySpec b;
   b.type = "simply_supported";
   b.region.set = "edges";
@@ -290,10 +298,41 @@ TEST(MpiStep, PlasticPlateWithFollowerPressureIsTheSerialBits) {
   LoadSpec p;
   p.type = "pressure";
   p.params.numbers["magnitude"] = 3e6;
-  p.params.numbers["follower"] = 1.0;
+  if (follower) p.params.numbers["follower"] = 1.0;
   sc.loads.push_back(p);
   sc.solver.rotationalInertiaScaling = true;
   sc.solver.endTime = 1.0;
+  return k;
+}
+
+/// A strip (41 × 9 particles) pulled at 5 m/s on both ends (prescribed velocities) that yields
+/// and reaches its failure strain in the middle; end time 1 s.
+Case pulledStrip(const std::string& name) {
+  Material mat = elasticSteel();
+  mat.yieldStress = 3.0e8;
+  mat.failureStrain = 0.04;
+  Case k{makePlateModel(41, 9, 0.2, 0.04, 0.002, mat), Scene()};
+  Scene& sc = k.scene;
+  sc.path = name;
+  for (const auto& [set, vx] :
+       {std::pair<std::string, double>{"edge_x0", -5.0}, {"edge_x1", 5.0}}) {
+    BoundarySpec b;
+    b.type = "prescribed_velocity";
+    b.region.set = set;
+    b.velocity = {vx, 0.0, 0.0};
+    sc.boundaries.push_back(b);
+  }
+  sc.solver.rotationalInertiaScaling = true;
+  sc.solver.endTime = 1.0;
+  return k;
+}
+
+/// A jittered plastic plate, simply supported, under a follower pressure that yields it.
+TEST(MpiStep, PlasticPlateWithFollowerPressureIsTheSerialBits) {
+  const Communicator c = Communicator::world();
+  const Case k = plasticPlate("mpi-plate", true);
+  const ParticleModel& model = k.model;
+  const Scene& sc = k.scene;
   ShellModel shell(sc, model);
   const Ownership own =
       partitionModel(model, shell.points, shell.stressTable, sc.solver.thicknessPoints, c.size());
@@ -309,22 +348,9 @@ TEST(MpiStep, PlasticPlateWithFollowerPressureIsTheSerialBits) {
 /// cuts (rows of the grid).
 TEST(MpiStep, ErodingStripPulledByPrescribedVelocitiesIsTheSerialBits) {
   const Communicator c = Communicator::world();
-  Material mat = elasticSteel();
-  mat.yieldStress = 3.0e8;
-  mat.failureStrain = 0.04;
-  const ParticleModel model = makePlateModel(41, 9, 0.2, 0.04, 0.002, mat);
-  Scene sc;
-  sc.path = "mpi-strip";
-  for (const auto& [set, vx] :
-       {std::pair<std::string, double>{"edge_x0", -5.0}, {"edge_x1", 5.0}}) {
-    BoundarySpec b;
-    b.type = "prescribed_velocity";
-    b.region.set = set;
-    b.velocity = {vx, 0.0, 0.0};
-    sc.boundaries.push_back(b);
-  }
-  sc.solver.rotationalInertiaScaling = true;
-  sc.solver.endTime = 1.0;
+  const Case k = pulledStrip("mpi-strip");
+  const ParticleModel& model = k.model;
+  const Scene& sc = k.scene;
   ShellModel shell(sc, model);
   const Ownership own =
       partitionModel(model, shell.points, shell.stressTable, sc.solver.thicknessPoints, c.size());
@@ -412,22 +438,9 @@ TEST(MpiStep, EveryLoadKindWithAClampedEdgeIsTheSerialBits) {
 /// in the middle, where the strip tears, the particles' cut elsewhere.
 TEST(MpiStep, StripTearingAtARankCutIsTheSerialBits) {
   const Communicator c = Communicator::world();
-  Material mat = elasticSteel();
-  mat.yieldStress = 3.0e8;
-  mat.failureStrain = 0.04;
-  const ParticleModel model = makePlateModel(41, 9, 0.2, 0.04, 0.002, mat);
-  Scene sc;
-  sc.path = "mpi-strip-cut";
-  for (const auto& [set, vx] :
-       {std::pair<std::string, double>{"edge_x0", -5.0}, {"edge_x1", 5.0}}) {
-    BoundarySpec b;
-    b.type = "prescribed_velocity";
-    b.region.set = set;
-    b.velocity = {vx, 0.0, 0.0};
-    sc.boundaries.push_back(b);
-  }
-  sc.solver.rotationalInertiaScaling = true;
-  sc.solver.endTime = 1.0;
+  const Case k = pulledStrip("mpi-strip-cut");
+  const ParticleModel& model = k.model;
+  const Scene& sc = k.scene;
   ShellModel shell(sc, model);
   const Ownership byCost =
       partitionModel(model, shell.points, shell.stressTable, sc.solver.thicknessPoints, c.size());
@@ -514,51 +527,155 @@ void expectSerialResults(const Scene& sc, const ParticleModel& model, const std:
   std::filesystem::remove(base + "_ranks.h5");
 }
 
+/// The plate of MpiRun: 4e-4 s, four frames, samples every 1e-5 s, a gauge at the centre.
+Case runPlate(const std::string& name) {
+  Case k = plasticPlate(name, false);
+  k.scene.solver.endTime = 4e-4;
+  k.scene.output.interval = 1e-4;
+  k.scene.output.historyInterval = 1e-5;
+  k.scene.output.gauges.push_back({"centre", {0.3, 0.25, 0.0}});
+  return k;
+}
+
 TEST(MpiRun, PlasticPlateResultsFileIsTheSerialOne) {
-  Material m = elasticSteel();
-  m.yieldStress = 2.5e8;
-  const ParticleModel model = makePlateModel(15, 13, 0.6, 0.5, 0.004, m, 0.25, 7);
-  Scene sc;
-  sc.path = "mpi-run-plate";
-  BoundarySpec b;
-  b.type = "simply_supported";
-  b.region.set = "edges";
-  sc.boundaries.push_back(b);
-  LoadSpec p;
-  p.type = "pressure";
-  p.params.numbers["magnitude"] = 3e6;
-  sc.loads.push_back(p);
-  sc.solver.rotationalInertiaScaling = true;
-  sc.solver.endTime = 4e-4;
-  sc.output.interval = 1e-4;
-  sc.output.historyInterval = 1e-5;
-  sc.output.gauges.push_back({"centre", {0.3, 0.25, 0.0}});
-  expectSerialResults(sc, model, "plate");
+  const Case k = runPlate("mpi-run-plate");
+  expectSerialResults(k.scene, k.model, "plate");
 }
 
 TEST(MpiRun, ErodingStripResultsFileIsTheSerialOne) {
-  Material mat = elasticSteel();
-  mat.yieldStress = 3.0e8;
-  mat.failureStrain = 0.04;
-  const ParticleModel model = makePlateModel(41, 9, 0.2, 0.04, 0.002, mat);
-  Scene sc;
-  sc.path = "mpi-run-strip";
-  for (const auto& [set, vx] :
-       {std::pair<std::string, double>{"edge_x0", -5.0}, {"edge_x1", 5.0}}) {
-    BoundarySpec b;
-    b.type = "prescribed_velocity";
-    b.region.set = set;
-    b.velocity = {vx, 0.0, 0.0};
-    sc.boundaries.push_back(b);
-  }
-  sc.solver.rotationalInertiaScaling = true;
-  sc.solver.endTime = 1.2e-3;
-  sc.output.interval = 3e-4;
-  sc.output.historyInterval = 2e-5;
-  expectSerialResults(sc, model, "strip");
+  Case k = pulledStrip("mpi-run-strip");
+  k.scene.solver.endTime = 1.2e-3;
+  k.scene.output.interval = 3e-4;
+  k.scene.output.historyInterval = 2e-5;
+  expectSerialResults(k.scene, k.model, "strip");
 }
 
-TEST(MpiRun, QuasiStaticAndCheckpointsAreRefusedOverSeveralRanks) {
+/// "" if the two checkpoints hold the same state, loads, histories and counts to the bit (the
+/// loop's reals hold the wall time, which differs), else the first dataset that differs.
+std::string checkpointDifference(const std::string& a, const std::string& b, std::size_t gauges) {
+  const RecordReader ra(a), rb(b);
+  if (ra.integers("loop_int") != rb.integers("loop_int")) return "loop_int";
+  std::vector<std::string> names{"x",
+                                 "v",
+                                 "omega",
+                                 "fiber",
+                                 "fiber_prev",
+                                 "material",
+                                 "hourglass",
+                                 "fext",
+                                 "mext",
+                                 "history_time",
+                                 "history_kinetic_energy",
+                                 "history_internal_energy",
+                                 "history_plastic_dissipation",
+                                 "history_external_work",
+                                 "history_time_step",
+                                 "history_hourglass_energy",
+                                 "history_rotational_kinetic_energy"};
+  for (std::size_t g = 0; g < gauges; ++g)
+    for (const char* kind : {"gauge_displacement_", "gauge_velocity_"})
+      names.push_back(kind + std::to_string(g));
+  for (const std::string& n : names)
+    if (!sameBits(ra.doubles(n), rb.doubles(n))) return n;
+  return "";
+}
+
+/// A checkpoint and its spooled frames copied into `dir` (a restart consumes them).
+void copyCheckpoint(const std::filesystem::path& from, const std::filesystem::path& dir) {
+  namespace fs = std::filesystem;
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  fs::copy_file(from, dir / from.filename());
+  const std::string frames = from.stem().string() + "-frames";
+  fs::copy(from.parent_path() / frames, dir / frames, fs::copy_options::recursive);
+}
+
+/// The test: a checkpoint written at 2 ranks (1 in a one-rank world) holds the serial
+/// checkpoint of that step, and continued at 1, 3 and all ranks (those the world has) gives the
+/// results file of the uninterrupted serial run, to the bit. The run at fewer ranks than the
+/// world runs on the first ranks (Communicator::firstRanks); the others wait.
+TEST(MpiRun, CheckpointAtTwoRanksRestartsAtAnyRankCount) {
+  namespace fs = std::filesystem;
+  const Communicator c = Communicator::world();
+  const Case k = runPlate("mpi-run-restart");
+  const fs::path dir =
+      fs::temp_directory_path() / ("shiprk_mpi_restart_np" + std::to_string(c.size()));
+  RunOptions o;
+  o.quiet = true;
+  std::int64_t stopAt = 0;
+  RunInfo serial;
+  // No ASSERT on one rank: the others would wait for it.
+  if (c.rank() == 0) {
+    fs::remove_all(dir);
+    fs::create_directories(dir / "serial");
+    o.resultsPath = (dir / "serial" / "results.h5").string();
+    serial = runAnalysis(k.scene, k.model, o, Communicator());
+    EXPECT_EQ(serial.status, "complete");
+    stopAt = serial.steps / 2 + 1;  // past the middle, between frames
+    EXPECT_LT(stopAt, serial.steps);
+    // The serial checkpoint of that step, to hold the distributed one against.
+    fs::create_directories(dir / "serial-cp");
+    o.resultsPath = (dir / "serial-cp" / "results.h5").string();
+    o.checkpointPath = (dir / "serial-cp" / "checkpoint.h5").string();
+    o.stopAfterStep = stopAt;
+    const RunInfo stopped = runAnalysis(k.scene, k.model, o, Communicator());
+    EXPECT_EQ(stopped.steps, stopAt);
+    fs::create_directories(dir / "write");
+  }
+  stopAt = c.allGather(std::vector<std::int64_t>{stopAt})[0];  // rank 0's
+  const int writers = std::min(2, c.size());
+  const Communicator w = c.firstRanks(writers);
+  if (c.rank() < writers) {
+    o.resultsPath = (dir / "write" / "results.h5").string();
+    o.checkpointPath = (dir / "write" / "checkpoint.h5").string();
+    o.stopAfterStep = stopAt;
+    const RunInfo stopped = runAnalysis(k.scene, k.model, o, w);
+    EXPECT_EQ(stopped.signal, SIGTERM);
+    EXPECT_EQ(stopped.steps, stopAt);
+  }
+  c.barrier();
+  const bool written = c.rank() != 0 || fs::exists(dir / "write" / "checkpoint.h5");
+  EXPECT_TRUE(written);
+  if (c.rank() == 0 && written) {
+    EXPECT_EQ(checkpointDifference((dir / "serial-cp" / "checkpoint.h5").string(),
+                                   (dir / "write" / "checkpoint.h5").string(), 1),
+              "")
+        << "the checkpoint of " << writers << " ranks against the serial one";
+  }
+  std::vector<int> counts{1, std::min(3, c.size()), c.size()};
+  counts.erase(std::unique(counts.begin(), counts.end()), counts.end());
+  for (const int n : counts) {
+    const fs::path at = dir / ("restart-np" + std::to_string(n));
+    if (c.rank() == 0) copyCheckpoint(dir / "write" / "checkpoint.h5", at);
+    c.barrier();
+    const Communicator r = c.firstRanks(n);
+    if (c.rank() < n) {
+      o.resultsPath = (at / "results.h5").string();
+      o.checkpointPath = (at / "checkpoint.h5").string();
+      o.stopAfterStep = 0;
+      o.restart = true;
+      const RunInfo done = runAnalysis(k.scene, k.model, o, r);
+      EXPECT_EQ(done.status, "complete");
+      EXPECT_EQ(done.restartedFrom, stopAt);
+      if (c.rank() == 0) {
+        EXPECT_EQ(done.energyImbalance, serial.energyImbalance);
+      }
+    }
+    c.barrier();
+    if (c.rank() == 0) {
+      EXPECT_EQ(
+          resultsDifference((dir / "serial" / "results.h5").string(), (at / "results.h5").string()),
+          "")
+          << "written at " << writers << " ranks, continued at " << n;
+      EXPECT_FALSE(fs::exists(at / "checkpoint.h5"));  // the finished run removes it
+      std::printf("checkpoint at step %lld of %d ranks, continued at %d: the serial results\n",
+                  static_cast<long long>(stopAt), writers, n);
+    }
+  }
+  if (c.rank() == 0) fs::remove_all(dir);
+}
+
+TEST(MpiRun, QuasiStaticIsRefusedOverSeveralRanks) {
   const Communicator c = Communicator::world();
   if (c.size() == 1) GTEST_SKIP() << "one rank: nothing is refused";
   const ParticleModel model = makePlateModel(7, 7, 0.3, 0.3, 0.004, elasticSteel());
@@ -567,10 +684,6 @@ TEST(MpiRun, QuasiStaticAndCheckpointsAreRefusedOverSeveralRanks) {
   sc.solver.analysis = "quasi_static";
   RunOptions o;
   o.quiet = true;
-  EXPECT_THROW(runAnalysis(sc, model, o, c), Error);
-  sc.solver.analysis = "dynamic";
-  sc.solver.endTime = 1e-4;
-  o.checkpointPath = "unused-checkpoint.h5";
   EXPECT_THROW(runAnalysis(sc, model, o, c), Error);
 }
 

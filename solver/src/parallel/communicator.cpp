@@ -84,6 +84,20 @@ Communicator Communicator::world() {
   return c;
 }
 
+Communicator Communicator::firstRanks(int n) const {
+  if (n < 1 || n > size_) throw std::invalid_argument("Communicator::firstRanks: no such ranks");
+  if (n == size_) return *this;
+  MPI_Comm sub = MPI_COMM_NULL;
+  check(MPI_Comm_split(comm(handle_), rank_ < n ? 0 : MPI_UNDEFINED, rank_, &sub),
+        "MPI_Comm_split");
+  Communicator c;
+  if (sub == MPI_COMM_NULL) return c;
+  c.handle_ = static_cast<int>(MPI_Comm_c2f(sub));
+  MPI_Comm_rank(sub, &c.rank_);
+  MPI_Comm_size(sub, &c.size_);
+  return c;
+}
+
 void Communicator::barrier() const {
   if (handle_ >= 0) check(MPI_Barrier(comm(handle_)), "MPI_Barrier");
 }
@@ -145,6 +159,10 @@ Environment::Environment(int*, char***) {}
 Environment::~Environment() {}
 
 Communicator Communicator::world() { return Communicator(); }
+Communicator Communicator::firstRanks(int n) const {
+  if (n != 1) throw std::invalid_argument("Communicator::firstRanks: the serial one has one rank");
+  return *this;
+}
 void Communicator::barrier() const {}
 std::vector<double> Communicator::allGather(const std::vector<double>& mine) const { return mine; }
 std::vector<std::int64_t> Communicator::allGather(const std::vector<std::int64_t>& mine) const {

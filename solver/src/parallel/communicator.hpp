@@ -39,6 +39,12 @@ class Communicator {
   int size() const { return size_; }
   bool distributed() const { return size_ > 1; }
 
+  /// The first n ranks (1 ≤ n ≤ size) as a communicator of their own, in the same order
+  /// (MPI_Comm_split; kept until MPI_Finalize): the tests run a distributed run at fewer
+  /// ranks than the world. Collective; ranks ≥ n get the serial communicator, not to be used
+  /// for the run.
+  Communicator firstRanks(int n) const;
+
   void barrier() const;
   /// Every rank's `mine` concatenated in rank order, on every rank (MPI_Allgatherv).
   std::vector<double> allGather(const std::vector<double>& mine) const;

@@ -166,4 +166,12 @@ void DistributedStep::gatherState(ShellState& state, std::vector<double>& vOld,
   gatherPointStates(comm_, own_, state);
 }
 
+void DistributedStep::gatherParticles(std::vector<double>& a) {
+  if (a.empty()) return;
+  const std::vector<double> mine(a.begin() + static_cast<std::ptrdiff_t>(3 * p0_),
+                                 a.begin() + static_cast<std::ptrdiff_t>(3 * p1_));
+  const std::vector<double> all = comm_.allGather(mine);
+  std::copy(all.begin(), all.end(), a.begin());
+}
+
 }  // namespace shiprk::parallel

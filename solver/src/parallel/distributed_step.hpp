@@ -39,6 +39,7 @@ class DistributedStep : public StepDistribution {
   void project(ShellState& state, double t) override;
   void gatherState(ShellState& state, std::vector<double>& vOld,
                    std::vector<double>& wOld) override;
+  void gatherParticles(std::vector<double>& a) override;
   void beginStep() override;
   void endStep() override;
 
