@@ -62,6 +62,15 @@ if(SHIPRK_MPI)
                      ${CMAKE_CURRENT_SOURCE_DIR}/scenes/cli_small_plate.yaml 2 3 4)
     set_tests_properties(Mpi.Run.CliPlateResultsAreTheSerialBits PROPERTIES LABELS mpi
                          TIMEOUT 300)
+    # Stopped by SIGTERM to mpirun at 2 ranks (checkpoint), continued at 3 and at 1 (--restart);
+    # the plate run 30 times longer (7 839 steps), so that the signal comes during the run.
+    add_test(NAME Mpi.Run.CliStoppedAt2RanksContinuesAt3And1
+             COMMAND ${SHIPRK_MPI_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/parallel/mpirun_cli.py
+                     $<TARGET_FILE:shiprk> ${MPIEXEC_EXECUTABLE}
+                     ${CMAKE_CURRENT_SOURCE_DIR}/scenes/cli_small_plate.yaml --end-time 9e-3 2:3
+                     2:1)
+    set_tests_properties(Mpi.Run.CliStoppedAt2RanksContinuesAt3And1 PROPERTIES LABELS mpi
+                         TIMEOUT 300)
   endif()
 endif()
 shiprk_test_suite(test_post post unit 300 shiprk_post ${VTK_LIBRARIES} HDF5::HDF5)
