@@ -432,9 +432,22 @@ std::string checkHeader(const std::string& path, bool data) {
 
 class H5Writer {
  public:
-  H5Writer(std::string path, const char* kind) : path_(std::move(path)), kind_(kind) {
+  /// `mpiComm` ≥ 0 (an MPI_Comm_c2f handle; parallel HDF5 only): every rank of that
+  /// communicator opens the file together (MPI-IO); metadata calls are collective, and only
+  /// rank 0 writes the data of whole datasets (rows() writes each rank's part).
+  H5Writer(std::string path, const char* kind, int mpiComm = -1)
+      : path_(std::move(path)), kind_(kind), mpiComm_(mpiComm) {
     silenceHdf5();
     Hid fapl(check(H5Pcreate(H5P_FILE_ACCESS), "H5Pcreate", ""), H5Pclose);
+    if (mpiComm_ >= 0) {
+#ifdef H5_HAVE_PARALLEL
+      const MPI_Comm c = MPI_Comm_f2c(mpiComm_);
+      MPI_Comm_rank(c, &rank_);
+      check(H5Pset_fapl_mpio(fapl.get(), c, MPI_INFO_NULL), "H5Pset_fapl_mpio", "");
+#else
+      throw Error(path_ + ": this HDF5 library is not parallel (H5Pset_fapl_mpio)");
+#endif
+    }
     // 1.8 object headers hold large attribute sets densely and carry checksums of their own.
     check(H5Pset_libver_bounds(fapl.get(), H5F_LIBVER_V18, H5F_LIBVER_LATEST),
           "H5Pset_libver_bounds", "");
@@ -462,6 +475,32 @@ class H5Writer {
                      "H5Gcreate2", child(where, name)),
                H5Gclose);
   }
+
+  /// Rows [offset, offset + count) of a 1-D dataset of `total` doubles, from `mine` (this
+  /// rank's part; the whole array in a file of one process).
+  void rows(hid_t loc, const std::string& where, const std::string& name, const double* mine,
+            std::size_t offset, std::size_t count, std::size_t total, const char* units) {
+    const std::string object = child(where, name);
+    const hsize_t dims[1] = {total};
+    Hid space(check(H5Screate_simple(1, dims, nullptr), "H5Screate_simple", object), H5Sclose);
+    Hid ds(check(H5Dcreate2(loc, name.c_str(), H5T_IEEE_F64LE, space.get(), H5P_DEFAULT,
+                            dcpl_.get(), H5P_DEFAULT),
+                 "H5Dcreate2", object),
+           H5Dclose);
+    if (count > 0) {
+      const hsize_t start[1] = {offset}, n[1] = {count};
+      check(H5Sselect_hyperslab(space.get(), H5S_SELECT_SET, start, nullptr, n, nullptr),
+            "H5Sselect_hyperslab", object);
+      Hid mem(check(H5Screate_simple(1, n, nullptr), "H5Screate_simple", object), H5Sclose);
+      check(H5Dwrite(ds.get(), H5T_NATIVE_DOUBLE, mem.get(), space.get(), H5P_DEFAULT, mine),
+            "H5Dwrite", object);
+    }
+    attribute(ds.get(), object, "units", std::string(units));
+  }
+
+  /// Whether this process is rank 0 of the file's communicator (or writes alone).
+  bool first() const { return rank_ == 0; }
+  int communicator() const { return mpiComm_; }
 
   /// rows × cols doubles (cols = 0: a 1-D array of rows values).
   void doubles(hid_t loc, const std::string& where, const std::string& name, const double* data,
@@ -518,6 +557,7 @@ class H5Writer {
   void finish() {
     check(H5Fflush(file(), H5F_SCOPE_GLOBAL), "H5Fflush", "");
     if (H5Fclose(file_.release()) < 0) fail(path_, "H5Fclose", "");
+    if (rank_ != 0) return;  // a file written by several ranks: rank 0 seals it
     const std::string k = kind_;
     sealFile(path_, k == kModelKind     ? kHeaderModel
                     : k == kResultsKind ? kHeaderResults
@@ -544,7 +584,7 @@ class H5Writer {
               "H5Dcreate2", object),
         H5Dclose);
     const std::size_t n = rows * (cols ? cols : 1);
-    if (n > 0) {
+    if (n > 0 && rank_ == 0) {  // independent I/O: one rank writes a dataset that all hold
       const Hid dxpl = fileType == string_.get() ? stringTransfer(n, path_, object) : Hid();
       check(H5Dwrite(ds.get(), memType, H5S_ALL, H5S_ALL, dxpl.get() < 0 ? H5P_DEFAULT : dxpl.get(),
                      data),
@@ -567,6 +607,7 @@ class H5Writer {
 
   std::string path_;
   const char* kind_;
+  int mpiComm_ = -1, rank_ = 0;
   Hid file_, string_, dcpl_;
 };
 
@@ -1404,12 +1445,40 @@ struct RecordWriter::Impl {
   std::optional<H5Writer> out;
 };
 
+namespace {
+
+#ifdef H5_HAVE_PARALLEL
+/// Rank 0's string on every rank of `comm` (attributes must be the same on every rank).
+std::string fromFirstRank(int comm, const std::string& mine) {
+  const MPI_Comm c = MPI_Comm_f2c(comm);
+  long long n = static_cast<long long>(mine.size());
+  MPI_Bcast(&n, 1, MPI_LONG_LONG, 0, c);
+  std::string out = mine;
+  out.resize(static_cast<std::size_t>(n));
+  if (n > 0) MPI_Bcast(out.data(), static_cast<int>(n), MPI_CHAR, 0, c);
+  return out;
+}
+#endif
+
+}  // namespace
+
+bool RecordWriter::parallelAvailable() {
+#ifdef H5_HAVE_PARALLEL
+  return true;
+#else
+  return false;
+#endif
+}
+
 RecordWriter::RecordWriter(const std::string& path, const std::string& content)
+    : RecordWriter(path, content, -1) {}
+
+RecordWriter::RecordWriter(const std::string& path, const std::string& content, int mpiComm)
     : impl_(std::make_unique<Impl>()) {
   impl_->path = path;
   impl_->tmp = path + ".tmp";
   try {
-    impl_->out.emplace(impl_->tmp, kCheckpointKind);
+    impl_->out.emplace(impl_->tmp, kCheckpointKind, mpiComm);
     impl_->out->header();
     impl_->out->attribute(impl_->out->file(), "/", "content", content);
   } catch (...) {
@@ -1422,9 +1491,10 @@ RecordWriter::RecordWriter(const std::string& path, const std::string& content)
 
 RecordWriter::~RecordWriter() {
   if (!impl_ || !impl_->out) return;
+  const bool first = impl_->out->first();
   impl_->out.reset();
   std::error_code ec;
-  std::filesystem::remove(impl_->tmp, ec);
+  if (first) std::filesystem::remove(impl_->tmp, ec);
 }
 
 void RecordWriter::doubles(const std::string& name, const void* data, std::size_t count) {
@@ -1432,6 +1502,15 @@ void RecordWriter::doubles(const std::string& name, const void* data, std::size_
   checkLinkName(name, "record entry");
   impl_->out->doubles(impl_->out->file(), "/", name, static_cast<const double*>(data), count, 0,
                       "1");
+}
+
+void RecordWriter::rows(const std::string& name, const double* mine, std::size_t offset,
+                        std::size_t count, std::size_t total) {
+  if (!impl_->out) throw Error(impl_->path + ": write after commit()");
+  checkLinkName(name, "record entry");
+  if (impl_->out->communicator() < 0 && (offset != 0 || count != total))
+    throw Error(impl_->path + ": " + name + ": a record of one process is written whole");
+  impl_->out->rows(impl_->out->file(), "/", name, mine, offset, count, total, "1");
 }
 
 void RecordWriter::integers(const std::string& name, const std::vector<std::int64_t>& v) {
@@ -1442,14 +1521,36 @@ void RecordWriter::integers(const std::string& name, const std::vector<std::int6
 
 void RecordWriter::text(const std::string& name, const std::string& value) {
   if (!impl_->out) throw Error(impl_->path + ": write after commit()");
+#ifdef H5_HAVE_PARALLEL
+  if (const int c = impl_->out->communicator(); c >= 0) {
+    impl_->out->attribute(impl_->out->file(), "/", name.c_str(), fromFirstRank(c, value));
+    return;
+  }
+#endif
   impl_->out->attribute(impl_->out->file(), "/", name.c_str(), value);
 }
 
 void RecordWriter::commit() {
   if (!impl_->out) throw Error(impl_->path + ": commit() called twice");
-  impl_->out->finish();
-  impl_->out.reset();
-  shiprk::commit(impl_->tmp, impl_->path);  // the file-level commit, not this member
+  const int comm = impl_->out->communicator();
+  const bool first = impl_->out->first();
+  std::string failed;
+  try {
+    impl_->out->finish();  // collective close; rank 0 seals
+    impl_->out.reset();
+    if (first) shiprk::commit(impl_->tmp, impl_->path);  // the file-level commit, not this member
+  } catch (const Error& e) {
+    if (comm < 0) throw;
+    failed = e.what();
+  }
+#ifdef H5_HAVE_PARALLEL
+  // Every rank returns or throws the same: rank 0's outcome.
+  if (comm >= 0) failed = fromFirstRank(comm, first ? failed : std::string());
+#endif
+  if (!failed.empty()) {
+    impl_->out.reset();
+    throw Error(failed);
+  }
 }
 
 struct RecordReader::Impl {

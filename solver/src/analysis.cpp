@@ -25,6 +25,7 @@
 #include "parallel/partition.hpp"
 #include "run_hooks.hpp"
 #include "shiprk/error.hpp"
+#include "shiprk/results.hpp"
 #include "stepper.hpp"
 
 #ifndef SHIPRK_VERSION
@@ -805,11 +806,17 @@ void runExplicit(ShellModel& shell, ShellState& state, const StableStep& st, con
   StateSync sync(out);
   if (distributed) {
     progress.agreeAcross([&comm](bool due) { return comm.max(due ? 1.0 : 0.0) > 0.0; }, syncPoints);
-    // Every rank gathers what the checkpoint holds; rank 0 writes it (in global order, the
-    // serial checkpoint's datasets): any rank count, or the serial build, can continue it.
-    checkpoints.agreeAcross([&comm](double v) { return comm.max(v); },
-                            [](const StepView& v) { v.stepper.gatherCheckpointState(v.state); },
-                            comm.rank() == 0);
+    // The serial checkpoint's datasets in global order, so that any rank count, or the serial
+    // build, continues it: written by every rank together, each its own rows (parallel HDF5,
+    // which -DSHIPRK_MPI=ON builds have).
+    if (checkpoints.active() && !RecordWriter::parallelAvailable())
+      throw Error("checkpoints of distributed runs need the parallel HDF5 (docs/parallel.md)");
+    const std::size_t r = static_cast<std::size_t>(comm.rank());
+    const CheckpointPart part{comm.handle(),           distStep->particleBegin(),
+                              distStep->particleEnd(), distStep->memberBegin(),
+                              distStep->memberEnd(),   own.pointStart[r],
+                              own.pointStart[r + 1],   shell.points.size()};
+    checkpoints.agreeAcross([&comm](double v) { return comm.max(v); }, part, comm.rank() == 0);
   }
   if (!options.restart) {
     output.startSpool();

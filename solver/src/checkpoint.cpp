@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <cstring>
 #include <ctime>
+#include <optional>
 #include <type_traits>
 
 #include "shiprk/error.hpp"
@@ -178,9 +179,25 @@ std::string modelFingerprint(const ParticleModel& m) {
 void writeCheckpoint(const std::string& path, const Scene& scene, const std::string& modelHash,
                      const ShellState& s, const std::vector<double>& fext,
                      const std::vector<double>& mext, const LoopState& loop,
-                     const RunOutput& output) {
+                     const RunOutput& output, const CheckpointPart* part) {
   const History& h = output.history;
-  RecordWriter w(path, kContent);
+  std::optional<RecordWriter> writer;
+  if (part)
+    writer.emplace(path, kContent, part->mpiComm);
+  else
+    writer.emplace(path, kContent);
+  RecordWriter& w = *writer;
+  // An array of `per` doubles per item: this rank's items [b, e) of a collective checkpoint,
+  // else the whole array.
+  const auto rows = [&](const char* name, const std::vector<double>& v, std::size_t b,
+                        std::size_t e, std::size_t per) {
+    if (!part) return w.doubles(name, v.data(), v.size());
+    w.rows(name, v.data() + b * per, b * per, (e - b) * per, v.size());
+  };
+  const std::size_t ns = part && part->points > 0 ? part->points : 1;
+  const std::size_t p0 = part ? part->particle0 : 0, p1 = part ? part->particle1 : 0;
+  const std::size_t k0 = part ? part->member0 : 0, k1 = part ? part->member1 : 0;
+  const std::size_t s0 = part ? part->point0 : 0, s1 = part ? part->point1 : 0;
   w.text("scene_hash", scene.hash);
   w.text("scene_text", scene.text);
   w.text("model_hash", modelHash);
@@ -210,17 +227,17 @@ void writeCheckpoint(const std::string& path, const Scene& scene, const std::str
   ints[kGauges] = static_cast<std::int64_t>(h.gaugeDisplacement.size());
   ints[kMaterialStride] = s.material.stride();
   w.integers("loop_int", ints);
-  w.doubles("x", s.x.data(), s.x.size());
-  w.doubles("v", s.v.data(), s.v.size());
-  w.doubles("omega", s.omega.data(), s.omega.size());
-  w.doubles("fiber", s.fiber.data(), s.fiber.size());
-  w.doubles("fiber_prev", s.fiberPrev.data(), s.fiberPrev.size());
-  w.doubles("material", s.material.data().data(), s.material.data().size());
-  w.doubles("hourglass", s.hourglass.data(), s.hourglass.size());
+  rows("x", s.x, p0, p1, 3);
+  rows("v", s.v, p0, p1, 3);
+  rows("omega", s.omega, p0, p1, 3);
+  rows("fiber", s.fiber, k0, k1, 3);
+  rows("fiber_prev", s.fiberPrev, k0, k1, 3);
+  rows("material", s.material.data(), s0, s1, s.material.data().size() / ns);
+  rows("hourglass", s.hourglass, s0, s1, s.hourglass.size() / ns);
   if (!s.strainGradient.empty())  // solver.stabilisation: strain_gradient only
-    w.doubles("strain_gradient", s.strainGradient.data(), s.strainGradient.size());
-  w.doubles("fext", fext.data(), fext.size());
-  w.doubles("mext", mext.data(), mext.size());
+    rows("strain_gradient", s.strainGradient, s0, s1, s.strainGradient.size() / ns);
+  rows("fext", fext, p0, p1, 3);
+  rows("mext", mext, p0, p1, 3);
   for (const auto& a : kHistory) {
     const std::vector<double>& v = h.*a.member;
     w.doubles(a.name, v.data(), v.size());

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <csignal>
+#include <cstddef>
 #include <string>
 #include <vector>
 
@@ -27,12 +28,26 @@ struct LoopState {
 /// FNV-1a 64 of every array and value of the model (16 hex digits).
 std::string modelFingerprint(const ParticleModel& model);
 
+/// A checkpoint written by every rank of a distributed run together (parallel HDF5): the MPI
+/// communicator (MPI_Comm_c2f) and this rank's contiguous ranges [begin, end) of the
+/// particles, the memberships and the stress points, whose entries it holds current.
+struct CheckpointPart {
+  int mpiComm = -1;
+  std::size_t particle0 = 0, particle1 = 0;
+  std::size_t member0 = 0, member1 = 0;
+  std::size_t point0 = 0, point1 = 0;
+  std::size_t points = 0;  ///< stress points of the model
+};
+
 /// Writes the checkpoint to PATH.tmp and renames it to PATH: the previous checkpoint stays
-/// until the new one is complete. Throws shiprk::Error naming the file on I/O failure.
+/// until the new one is complete. Throws shiprk::Error naming the file on I/O failure. With
+/// `part`, collective: every rank writes its own rows of the per-particle, per-membership and
+/// per-point arrays into the one file (the same datasets in global order); the loop's values
+/// and the histories are rank 0's, and every rank throws if the file could not be completed.
 void writeCheckpoint(const std::string& path, const Scene& scene, const std::string& modelHash,
                      const ShellState& state, const std::vector<double>& fext,
                      const std::vector<double>& mext, const LoopState& loop,
-                     const RunOutput& output);
+                     const RunOutput& output, const CheckpointPart* part = nullptr);
 
 /// Refuses, saying why, PATH if it is not a checkpoint or one written for another scene.
 void checkCheckpointScene(const std::string& path, const Scene& scene);

@@ -195,9 +195,10 @@ std::string CheckpointHook::intact() const {
   return active() ? "; no checkpoint was written yet" : "";
 }
 
-void CheckpointHook::write(const StepView& v) {
+void CheckpointHook::write(const StepView& v, bool collective) {
   writeCheckpoint(path_, shell_.scene, modelHash_, v.state, v.stepper.externalForce(),
-                  v.stepper.externalMoment(), loop_, output_);
+                  v.stepper.externalMoment(), loop_, output_,
+                  collective && part_ ? &*part_ : nullptr);
 }
 
 bool CheckpointHook::endOfStep(const StepView& v) {
@@ -227,8 +228,7 @@ bool CheckpointHook::endOfStep(const StepView& v) {
   const double w0 = clock_.elapsed();
   loop_.step = step;
   loop_.wallSeconds = wallBefore_ + w0;
-  if (gather_) gather_(v);  // every rank: what the checkpoint holds, to the writing rank
-  if (writes_) guardWrite([&] { write(v); }, intact());
+  guardWrite([&] { write(v, true); }, intact());  // distributed: every rank its own rows
   checkpointStep_ = step;
   lastCheckpoint_ = clock_.elapsed();
   std::error_code ec;
@@ -255,7 +255,7 @@ void CheckpointHook::writeFinal(const StepView& v) {
   try {
     loop_.step = v.nsteps;
     loop_.wallSeconds = info_.wallSeconds;
-    write(v);
+    write(v, false);  // rank 0 alone, from the gathered state
     checkpointStep_ = v.nsteps;
   } catch (const Error&) {
   }

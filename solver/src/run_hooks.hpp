@@ -72,23 +72,25 @@ class CheckpointHook : public StepHook {
   bool writes() const { return writes_; }
   /// "; the last checkpoint PATH (step S) is intact: ..." or "; no checkpoint was written yet".
   std::string intact() const;
-  /// The checkpoint of the finished run whose results could not be written (best effort).
+  /// The checkpoint of the finished run whose results could not be written (best effort). A
+  /// distributed run: rank 0 alone, from the state gathered (gatherCheckpointState) before.
   void writeFinal(const StepView& v);
   /// The signal that stopped the run (0: none).
   int stoppedBy() const { return stop_; }
   /// Distributed runs: a signal and the wall-clock interval, which each rank sees on its own,
-  /// are agreed across the ranks every 16 steps (`agree` is the max-reduction, collective);
-  /// `gather` completes the state before a checkpoint (collective), and only the rank with
-  /// `writes` writes and removes the file.
-  void agreeAcross(std::function<double(double)> agree, std::function<void(const StepView&)> gather,
-                   bool writes) {
+  /// are agreed across the ranks every 16 steps (`agree` is the max-reduction, collective), and
+  /// every rank writes its `part` of each checkpoint into the one file (collective, parallel
+  /// HDF5). Only the rank with `writes` (rank 0) removes the file, and writes writeFinal's
+  /// alone (from the gathered state).
+  void agreeAcross(std::function<double(double)> agree, const CheckpointPart& part, bool writes) {
     agree_ = std::move(agree);
-    gather_ = std::move(gather);
+    part_ = part;
     writes_ = writes;
   }
 
  private:
-  void write(const StepView& v);
+  /// `collective`: all ranks together (with part_), else this rank alone.
+  void write(const StepView& v, bool collective);
   const ShellModel& shell_;
   const RunOptions& options_;
   const std::string& path_;
@@ -103,8 +105,8 @@ class CheckpointHook : public StepHook {
   double lastCheckpoint_;
   int stop_ = 0;
   std::function<double(double)> agree_;
-  std::function<void(const StepView&)> gather_;
   bool writes_ = true;
+  std::optional<CheckpointPart> part_;
 };
 
 /// History samples and frames at the output times; the hourglass energy warning (once).

@@ -591,8 +591,9 @@ void copyCheckpoint(const std::filesystem::path& from, const std::filesystem::pa
 }
 
 /// The test: a checkpoint written at 2 ranks (1 in a one-rank world) holds the serial
-/// checkpoint of that step, and continued at 1, 3 and all ranks (those the world has) gives the
-/// results file of the uninterrupted serial run, to the bit. The run at fewer ranks than the
+/// checkpoint of that step, and continued at 1, 3 and all ranks (those the world has), each
+/// stopped once more by a checkpoint at that count and finished at 1 rank (at 2 after 1), gives
+/// the results file of the uninterrupted serial run, to the bit. The run at fewer ranks than the
 /// world runs on the first ranks (Communicator::firstRanks); the others wait.
 TEST(MpiRun, CheckpointAtTwoRanksRestartsAtAnyRankCount) {
   namespace fs = std::filesystem;
@@ -644,21 +645,31 @@ TEST(MpiRun, CheckpointAtTwoRanksRestartsAtAnyRankCount) {
   }
   std::vector<int> counts{1, std::min(3, c.size()), c.size()};
   counts.erase(std::unique(counts.begin(), counts.end()), counts.end());
+  // Each continued at n ranks to a second stop 13 steps on (a checkpoint written at n ranks),
+  // then at m ranks to the end.
+  const std::int64_t stopAgain = stopAt + 13;
   for (const int n : counts) {
+    const int m = n == 1 ? writers : 1;
     const fs::path at = dir / ("restart-np" + std::to_string(n));
     if (c.rank() == 0) copyCheckpoint(dir / "write" / "checkpoint.h5", at);
-    c.barrier();
-    const Communicator r = c.firstRanks(n);
-    if (c.rank() < n) {
+    for (const auto& [ranks, stop] : {std::pair<int, std::int64_t>{n, stopAgain}, {m, 0}}) {
+      c.barrier();
+      const Communicator r = c.firstRanks(ranks);
+      if (c.rank() >= ranks) continue;
       o.resultsPath = (at / "results.h5").string();
       o.checkpointPath = (at / "checkpoint.h5").string();
-      o.stopAfterStep = 0;
+      o.stopAfterStep = stop;
       o.restart = true;
       const RunInfo done = runAnalysis(k.scene, k.model, o, r);
-      EXPECT_EQ(done.status, "complete");
-      EXPECT_EQ(done.restartedFrom, stopAt);
-      if (c.rank() == 0) {
-        EXPECT_EQ(done.energyImbalance, serial.energyImbalance);
+      EXPECT_EQ(done.restartedFrom, stop ? stopAt : stopAgain);
+      if (stop) {
+        EXPECT_EQ(done.signal, SIGTERM);
+        EXPECT_EQ(done.steps, stopAgain);
+      } else {
+        EXPECT_EQ(done.status, "complete");
+        if (c.rank() == 0) {
+          EXPECT_EQ(done.energyImbalance, serial.energyImbalance);
+        }
       }
     }
     c.barrier();
@@ -666,10 +677,12 @@ TEST(MpiRun, CheckpointAtTwoRanksRestartsAtAnyRankCount) {
       EXPECT_EQ(
           resultsDifference((dir / "serial" / "results.h5").string(), (at / "results.h5").string()),
           "")
-          << "written at " << writers << " ranks, continued at " << n;
+          << "written at " << writers << " ranks, continued at " << n << ", then at " << m;
       EXPECT_FALSE(fs::exists(at / "checkpoint.h5"));  // the finished run removes it
-      std::printf("checkpoint at step %lld of %d ranks, continued at %d: the serial results\n",
-                  static_cast<long long>(stopAt), writers, n);
+      std::printf(
+          "checkpoint at step %lld of %d ranks, continued at %d to step %lld (checkpoint), then "
+          "at %d: the serial results\n",
+          static_cast<long long>(stopAt), writers, n, static_cast<long long>(stopAgain), m);
     }
   }
   if (c.rank() == 0) fs::remove_all(dir);

@@ -134,11 +134,24 @@ class RecordWriter {
  public:
   /// `content` says what the record holds ("explicit-state", "frame"), checked by readers.
   RecordWriter(const std::string& path, const std::string& content);
+  /// The same file written by every rank of an MPI communicator together (parallel HDF5,
+  /// MPI-IO; `mpiComm` its MPI_Comm_c2f handle, −1: this process alone): every call is
+  /// collective, with the same names and sizes on every rank; doubles() and integers() write
+  /// rank 0's data, text() rank 0's value, rows() each rank's part. The file is the one the
+  /// serial writer writes (datasets, header, hash); rank 0 seals and renames it. Needs
+  /// parallelAvailable().
+  RecordWriter(const std::string& path, const std::string& content, int mpiComm);
+  /// Whether this build's HDF5 is parallel (the Open MPI flavour, cmake -DSHIPRK_MPI=ON).
+  static bool parallelAvailable();
   ~RecordWriter();  ///< without commit(): removes PATH.tmp
   RecordWriter(const RecordWriter&) = delete;
   RecordWriter& operator=(const RecordWriter&) = delete;
   /// `count` doubles from `data` (any trivially copyable array of doubles, e.g. a struct of them).
   void doubles(const std::string& name, const void* data, std::size_t count);
+  /// Entries [offset, offset + count) of a 1-D dataset of `total` doubles, from `mine`: this
+  /// rank's part (its ranks' parts must cover the dataset); in a serial record the whole array.
+  void rows(const std::string& name, const double* mine, std::size_t offset, std::size_t count,
+            std::size_t total);
   void integers(const std::string& name, const std::vector<std::int64_t>& v);
   void text(const std::string& name, const std::string& value);
   /// Flush, close, seal, fsync, rename. Throws shiprk::Error naming the file on I/O failure.

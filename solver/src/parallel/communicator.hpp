@@ -38,6 +38,8 @@ class Communicator {
   int rank() const { return rank_; }
   int size() const { return size_; }
   bool distributed() const { return size_ > 1; }
+  /// The MPI communicator as MPI_Comm_c2f gives it (for parallel HDF5); −1: the serial one.
+  int handle() const { return handle_; }
 
   /// The first n ranks (1 ≤ n ≤ size) as a communicator of their own, in the same order
   /// (MPI_Comm_split; kept until MPI_Finalize): the tests run a distributed run at fewer
