@@ -233,10 +233,12 @@ bool CheckpointHook::endOfStep(const StepView& v) {
   lastCheckpoint_ = clock_.elapsed();
   std::error_code ec;
   const auto bytes = writes_ ? std::filesystem::file_size(path_, ec) : 0;
+  const double took = lastCheckpoint_ - w0;
   output_.progress("checkpoint: step " + std::to_string(step) + " of " + std::to_string(nsteps) +
                    " (t = " + num(v.time) + " s) in " + path_ + ", " +
-                   std::to_string(ec ? 0 : bytes) + " bytes in " + clockText(lastCheckpoint_ - w0) +
-                   "; " + std::to_string(bytesWritten()) + " bytes written by this process");
+                   std::to_string(ec ? 0 : bytes) + " bytes in " +
+                   (took < 1.0 ? num(took) + " s" : clockText(took)) + "; " +
+                   std::to_string(bytesWritten()) + " bytes written by this process");
   if (stop == 0) return true;
   stop_ = stop;
   info_.signal = stop;
