@@ -144,13 +144,15 @@ inline double momentFreeWork(const double Hmid[3], const double hqOld[3], const 
 /// operator of the stable step acts about the reference, where H is 0 or nearly so); with
 /// `weighted` the correction is weighted towards the stencil's middle (reproducing stencils,
 /// two spacings across; HourglassMomentFree::setWeights). Leaves the force and moment per unit
-/// γ in fl, ml and the correction in mf, alpha; returns the work.
+/// γ in fl, ml and the correction in mf, alpha; returns the work. With `weighted` and not
+/// `linear`, weights[0, count) receives each stencil point's weight (HourglassMomentFree::
+/// weight) for the caller's mf.force.
 template <class NoSpin>
 double hourglassUpdate(bool linear, double dt, const double q[3][3], const double H[3],
                        const double Hv[3], const double Hw[3], const double* X, const double* V,
-                       const int* particles, int count, bool weighted, const double k[3],
-                       const double kLoad[3], double* hq, double fl[3], double ml[3],
-                       HourglassMomentFree& mf, double alpha[3], NoSpin&& noSpin) {
+                       const int* particles, int count, bool weighted, double* weights,
+                       const double k[3], const double kLoad[3], double* hq, double fl[3],
+                       double ml[3], HourglassMomentFree& mf, double alpha[3], NoSpin&& noSpin) {
   double g[5];
   for (int c = 0; c < 3; ++c) g[c] = q[c][0] * Hv[0] + q[c][1] * Hv[1] + q[c][2] * Hv[2];
   for (int c = 0; c < 2; ++c) g[3 + c] = q[c][0] * Hw[0] + q[c][1] * Hw[1] + q[c][2] * Hw[2];
@@ -159,9 +161,14 @@ double hourglassUpdate(bool linear, double dt, const double q[3][3], const doubl
   for (int d = 0; d < 3; ++d) Hmid[d] = H[d] - 0.5 * dt * Hv[d];
   bool stencilSpin = false;
   if (!linear) {
-    if (weighted) mf.setWeights(X, particles, count);
-    for (int i = 0; i < count; ++i) mf.addPoint(&X[3 * particles[i]]);
-    stencilSpin = mf.finish() && mf.spin(X, V, particles, count, spin);
+    if (weighted) {
+      mf.setWeights(X, particles, count, weights);
+      for (int i = 0; i < count; ++i) mf.addPoint(&X[3 * particles[i]], weights[i]);
+      stencilSpin = mf.finish() && mf.spin(X, V, particles, count, weights, spin);
+    } else {
+      for (int i = 0; i < count; ++i) mf.addPoint(&X[3 * particles[i]]);
+      stencilSpin = mf.finish() && mf.spin(X, V, particles, count, spin);
+    }
   }
   if (stencilSpin)
     stencilHourglassRate(q, Hv, Hmid, spin, g);
@@ -715,6 +722,9 @@ void ShellForces::evaluate(Mode mode, ShellState& state, double dt, std::vector<
   const std::size_t chunk =
       reference ? std::max<std::size_t>(1, (ns + threads - 1) / threads) : blockSize_;
   const std::size_t scratchRows = reference ? 0 : scratch_.size() / blocks_;
+  // Per-thread work rows (one per chunk of the schedule), each padded to cache lines.
+  const std::size_t workRows = (static_cast<std::size_t>(maxSlots_) + 7) / 8 * 8 + 8;
+  if (work_.size() < workRows * threads) work_.assign(workRows * threads, 0.0);
   force.resize(3 * n);
   moment.resize(3 * n);
   double* const F = force.data();
@@ -1203,16 +1213,20 @@ void ShellForces::evaluate(Mode mode, ShellState& state, double dt, std::vector<
         };
         HourglassMomentFree mf;
         double fl[3], ml[3], alpha[3];
+        double* const weights = work_.data() + workRows * (s / chunk);
         const double hw =
             hourglassUpdate(linear, dt, q, H, Hv, Hw, X, Vel, &table_.particle[b], e - b,
-                            /*weighted*/ true, hgK, kLoad,
+                            /*weighted*/ true, weights, hgK, kLoad,
                             linear ? nullptr : &state.hourglass[kHourglassResultants * s], fl, ml,
                             mf, alpha, frameRate);
         if (!linear) pointHourglass_[s] = hw;
         for (int j = b; j < e; ++j) {
           double* out = slots + 6 * (j - b);
           double fc[3];
-          mf.force(alpha, &X[3 * table_.particle[j]], fc);
+          if (linear)
+            mf.force(alpha, &X[3 * table_.particle[j]], fc);
+          else
+            mf.force(alpha, &X[3 * table_.particle[j]], weights[j - b], fc);
           for (int d = 0; d < 3; ++d) {
             out[d] += hgGamma_[j] * fl[d] + fc[d];
             out[3 + d] += hgGamma_[j] * ml[d];
@@ -1262,10 +1276,10 @@ void ShellForces::evaluate(Mode mode, ShellState& state, double dt, std::vector<
           // their own (collinear corners) the rates stay the plain projection.
           HourglassMomentFree mf;
           double fl[3], ml[3], alpha[3];
-          const double hw =
-              hourglassUpdate(linear, dt, q, H, Hv, Hw, X, Vel, corner, 4, /*weighted*/ false, k,
-                              kLoad, linear ? nullptr : &state.hourglass[kHourglassResultants * s],
-                              fl, ml, mf, alpha, [](double*) {});
+          const double hw = hourglassUpdate(
+              linear, dt, q, H, Hv, Hw, X, Vel, corner, 4, /*weighted*/ false, nullptr, k, kLoad,
+              linear ? nullptr : &state.hourglass[kHourglassResultants * s], fl, ml, mf, alpha,
+              [](double*) {});
           if (!linear) pointHourglass_[s] = hw;
           for (int a = 0; a < 4; ++a) {
             double* out = slots + 6 * (cs[a] - b);
