@@ -1160,35 +1160,16 @@ void ShellForces::evaluate(Mode mode, ShellState& state, double dt, std::vector<
         pointWork_[s] = work;
         pointPlastic_[s] = plastic;
       }
-      // A degenerate frame (collapsed stress point) leaves Pa = Pb = 0; the blow-up watch of the
-      // time loop then reports the run instead of a NaN spreading from here.
-      for (int j = b; j < e; ++j) {
-        const int k = slotMember_[j];
-        const double N = table_.N[j], Nx = table_.dNdXi[j], Ny = table_.dNdEta[j];
-        const double hh = 0.5 * model_.memberThickness[k];
-        double t[3];
-        double* out = slots + 6 * (j - b);
-        for (int r = 0; r < 3; ++r) {
-          out[r] = Pa[r][0] * Nx + Pa[r][1] * Ny;
-          t[r] = Pb[r][0] * Nx + Pb[r][1] * Ny + Pa[r][2] * N;
-        }
-        if (sg) {
-          // The parts conjugate to V,ξ = [Σ Ψξξ ṽ, Σ Ψξη ṽ, Σ N,ξ w̃] and V,η.
-          const double pxx = sgNxx_[j], pxy = sgNxy_[j], pyy = sgNyy_[j];
-          for (int r = 0; r < 3; ++r) {
-            out[r] +=
-                P2a[0][r][0] * pxx + P2a[0][r][1] * pxy + P2a[1][r][0] * pxy + P2a[1][r][1] * pyy;
-            t[r] += P2b[0][r][0] * pxx + P2b[0][r][1] * pxy + P2b[1][r][0] * pxy +
-                    P2b[1][r][1] * pyy + P2a[0][r][2] * Nx + P2a[1][r][2] * Ny;
-          }
-        }
-        double m[3];
-        cross(&Y[3 * k], t, m);
-        for (int r = 0; r < 3; ++r) out[3 + r] = hh * m[r];
-      }
       pointHourglass_[s] = 0.0;
       const double* hgK = hgStiffness_.empty() ? nullptr : &hgStiffness_[3 * s];
-      if (ok && hgK && (hgK[0] > 0.0 || hgK[1] > 0.0 || hgK[2] > 0.0)) {
+      const bool hgReproducing = ok && hgK && (hgK[0] > 0.0 || hgK[1] > 0.0 || hgK[2] > 0.0);
+      // The reproducing control's resultants before the slots, so that one pass over them adds
+      // both parts of each slot's force (the same sum as before: the stress part, then the
+      // hourglass part) and gives it to its particle.
+      HourglassMomentFree mf;
+      double fl[3] = {0, 0, 0}, ml[3] = {0, 0, 0}, alpha[3] = {0, 0, 0};
+      double* const weights = work_.data() + workRows * (s / chunk);
+      if (hgReproducing) {
         // Hourglass control with the reproducing hourglass vector over all neighbours.
         double H[3] = {0, 0, 0}, Hv[3] = {0, 0, 0}, Hw[3] = {0, 0, 0};
         for (int j = b; j < e; ++j) {
@@ -1211,17 +1192,45 @@ void ShellForces::evaluate(Mode mode, ShellState& state, double dt, std::vector<
           }
           if (frame(s1, s2, q0)) corotationalHourglassRate(q, q0, H, Hv, dt, g);
         };
-        HourglassMomentFree mf;
-        double fl[3], ml[3], alpha[3];
-        double* const weights = work_.data() + workRows * (s / chunk);
         const double hw =
             hourglassUpdate(linear, dt, q, H, Hv, Hw, X, Vel, &table_.particle[b], e - b,
                             /*weighted*/ true, weights, hgK, kLoad,
                             linear ? nullptr : &state.hourglass[kHourglassResultants * s], fl, ml,
                             mf, alpha, frameRate);
         if (!linear) pointHourglass_[s] = hw;
-        for (int j = b; j < e; ++j) {
-          double* out = slots + 6 * (j - b);
+      }
+      // A degenerate frame (collapsed stress point) leaves Pa = Pb = 0; the blow-up watch of the
+      // time loop then reports the run instead of a NaN spreading from here.
+      // Cell-corner control (rare): its forces go into the slots after this loop, and the slots
+      // to the particles after them.
+      const bool corners = !hgReproducing && ok && !cornerSlot_.empty() && cornerSlot_[4 * s] >= 0;
+      const bool direct = !reference && !corners;
+      const int blk = static_cast<int>(s / chunk);
+      int* const next = reference ? nullptr : &tailNext_[kCounterStride * blk];
+      for (int j = b; j < e; ++j) {
+        const int k = slotMember_[j];
+        const double N = table_.N[j], Nx = table_.dNdXi[j], Ny = table_.dNdEta[j];
+        const double hh = 0.5 * model_.memberThickness[k];
+        double t[3];
+        double out[6];
+        for (int r = 0; r < 3; ++r) {
+          out[r] = Pa[r][0] * Nx + Pa[r][1] * Ny;
+          t[r] = Pb[r][0] * Nx + Pb[r][1] * Ny + Pa[r][2] * N;
+        }
+        if (sg) {
+          // The parts conjugate to V,ξ = [Σ Ψξξ ṽ, Σ Ψξη ṽ, Σ N,ξ w̃] and V,η.
+          const double pxx = sgNxx_[j], pxy = sgNxy_[j], pyy = sgNyy_[j];
+          for (int r = 0; r < 3; ++r) {
+            out[r] +=
+                P2a[0][r][0] * pxx + P2a[0][r][1] * pxy + P2a[1][r][0] * pxy + P2a[1][r][1] * pyy;
+            t[r] += P2b[0][r][0] * pxx + P2b[0][r][1] * pxy + P2b[1][r][0] * pxy +
+                    P2b[1][r][1] * pyy + P2a[0][r][2] * Nx + P2a[1][r][2] * Ny;
+          }
+        }
+        double m[3];
+        cross(&Y[3 * k], t, m);
+        for (int r = 0; r < 3; ++r) out[3 + r] = hh * m[r];
+        if (hgReproducing) {
           double fc[3];
           if (linear)
             mf.force(alpha, &X[3 * table_.particle[j]], fc);
@@ -1232,7 +1241,24 @@ void ShellForces::evaluate(Mode mode, ShellState& state, double dt, std::vector<
             out[3 + d] += hgGamma_[j] * ml[d];
           }
         }
-      } else if (ok && !cornerSlot_.empty() && cornerSlot_[4 * s] >= 0) {
+        if (direct) {
+          // Into the particle if this is its first block, else to the tail.
+          const int I = table_.particle[j];
+          if (firstBlock_[I] == blk) {
+            for (int r = 0; r < 3; ++r) {
+              F[3 * I + r] += out[r];
+              M[3 * I + r] += out[3 + r];
+            }
+          } else {
+            double* tl = &tail_[6 * static_cast<std::size_t>((*next)++)];
+            for (int r = 0; r < 6; ++r) tl[r] = out[r];
+          }
+        } else {
+          double* o = slots + 6 * (j - b);
+          for (int r = 0; r < 6; ++r) o[r] = out[r];
+        }
+      }
+      if (corners) {
         // Hourglass control (hourglass.hpp): corners in the mid-configuration corotational frame.
         const int* cs = &cornerSlot_[4 * s];
         double p[4][3], mean[3] = {0, 0, 0}, t = 0.0;
@@ -1274,8 +1300,7 @@ void ShellForces::evaluate(Mode mode, ShellState& state, double dt, std::vector<
           // The corners' γ is orthogonal to their in-plane coordinates, so H is the warp of the
           // cell, and its moment with the membrane resultant (hourglass.hpp); without a spin of
           // their own (collinear corners) the rates stay the plain projection.
-          HourglassMomentFree mf;
-          double fl[3], ml[3], alpha[3];
+          // (mf, fl, ml, alpha: those declared above, unused by the reproducing control here.)
           const double hw = hourglassUpdate(
               linear, dt, q, H, Hv, Hw, X, Vel, corner, 4, /*weighted*/ false, nullptr, k, kLoad,
               linear ? nullptr : &state.hourglass[kHourglassResultants * s], fl, ml, mf, alpha,
@@ -1293,10 +1318,8 @@ void ShellForces::evaluate(Mode mode, ShellState& state, double dt, std::vector<
         }
       }
       if (!linear) pointHourglass_[s] += sgWork;  // the stabilisation's work is hourglass work
-      if (!reference) {
+      if (!reference && corners) {
         // Into the particles whose first block this is; the others' slots to the tail.
-        const int blk = static_cast<int>(s / chunk);
-        int& next = tailNext_[kCounterStride * blk];
         for (int j = b; j < e; ++j) {
           const int I = table_.particle[j];
           const double* in = slots + 6 * (j - b);
@@ -1306,8 +1329,8 @@ void ShellForces::evaluate(Mode mode, ShellState& state, double dt, std::vector<
               M[3 * I + r] += in[3 + r];
             }
           } else {
-            double* t = &tail_[6 * static_cast<std::size_t>(next++)];
-            for (int r = 0; r < 6; ++r) t[r] = in[r];
+            double* tl = &tail_[6 * static_cast<std::size_t>((*next)++)];
+            for (int r = 0; r < 6; ++r) tl[r] = in[r];
           }
         }
       }
