@@ -833,10 +833,20 @@ void ShellForces::evaluate(Mode mode, ShellState& state, double dt, std::vector<
           Va[d] = Vec2{va1[d], va2[d]}, Vb[d] = Vec2{vb1[d], vb2[d]};
         }
       }
+      // The reproducing hourglass vector's sums H = Σ γ_I x_I, Σ γ_I v_I, Σ γ_I ω_I in the same
+      // pass (the reference kernel takes a pass of their own below; the same sums, same bits).
+      const bool hgSums = !reference && !hgGamma_.empty();
+      double H[3] = {0, 0, 0}, Hv[3] = {0, 0, 0}, Hw[3] = {0, 0, 0};
       for (int j = reference ? e : b; j < e; ++j) {
         const int I = table_.particle[j], k = slotMember_[j];
         const double N = table_.N[j];
         const Vec2 Nd = {table_.dNdXi[j], table_.dNdEta[j]};
+        if (hgSums)
+          for (int d = 0; d < 3; ++d) {
+            H[d] += hgGamma_[j] * X[3 * I + d];
+            Hv[d] += hgGamma_[j] * Vel[3 * I + d];
+            Hw[d] += hgGamma_[j] * W[3 * I + d];
+          }
         const double hh = 0.5 * model_.memberThickness[k];
         double ym[3], w[3];
         for (int d = 0; d < 3; ++d) ym[d] = 0.5 * (Y[3 * k + d] + Yp[3 * k + d]);
@@ -1171,8 +1181,7 @@ void ShellForces::evaluate(Mode mode, ShellState& state, double dt, std::vector<
       double* const weights = work_.data() + workRows * (s / chunk);
       if (hgReproducing) {
         // Hourglass control with the reproducing hourglass vector over all neighbours.
-        double H[3] = {0, 0, 0}, Hv[3] = {0, 0, 0}, Hw[3] = {0, 0, 0};
-        for (int j = b; j < e; ++j) {
+        for (int j = hgSums ? e : b; j < e; ++j) {
           const int I = table_.particle[j];
           for (int d = 0; d < 3; ++d) {
             H[d] += hgGamma_[j] * X[3 * I + d];
@@ -1286,7 +1295,7 @@ void ShellForces::evaluate(Mode mode, ShellState& state, double dt, std::vector<
           if (hourglassTangent_) hgTangent.scale(kLoad);
           // Hourglass rates γ·v (local membrane 1, 2, transverse) and γ·ω (local in-plane 1, 2),
           // in the end frame q, the frame the forces are applied in (the work is their power).
-          double H[3] = {0, 0, 0}, Hv[3] = {0, 0, 0}, Hw[3] = {0, 0, 0};
+          for (int d = 0; d < 3; ++d) H[d] = Hv[d] = Hw[d] = 0.0;  // the corners' own sums
           int corner[4];
           for (int a = 0; a < 4; ++a) {
             const int I = table_.particle[cs[a]];
