@@ -1592,6 +1592,7 @@ void Parser::parseSolver(const Entry& section) {
                           "strain_gradient_terms",
                           "shape_function_basis",
                           "membrane_strain",
+                          "stress_points_per_cell",
                           "max_iterations",
                           "tangent_update",
                           "line_search",
@@ -1723,6 +1724,19 @@ void Parser::parseSolver(const Entry& section) {
     if (s.membraneStrain == "projected" && s.stabilisation == "strain_gradient")
       fail(e->line, "solver.membrane_strain",
            "the projected membrane strain does not combine with stabilisation: strain_gradient");
+  }
+  if (const Entry* e = m.find("stress_points_per_cell")) {
+    s.stressPointsPerCell = integer(*e, m);
+    if (s.stressPointsPerCell != 1 && s.stressPointsPerCell != 4)
+      fail(e->line, "solver.stress_points_per_cell",
+           "got " + std::to_string(s.stressPointsPerCell) +
+               ", expected 1 (default: the cell's centroid, with the hourglass control) or 4 (the "
+               "Gauss rule: 2 x 2 points on a quadrilateral, 3 on a triangle, no hourglass "
+               "control)");
+    if (s.stressPointsPerCell == 4 && s.stabilisation == "strain_gradient")
+      fail(e->line, "solver.stress_points_per_cell",
+           "4 points per cell do not combine with stabilisation: strain_gradient (the Gauss "
+           "rule needs no stabilisation)");
   }
   if (const Entry* e = m.find("shape_function_basis")) {
     s.shapeFunctionBasis = text(*e, m);

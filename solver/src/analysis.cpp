@@ -82,7 +82,14 @@ void inPlaneAxes(const Vec3& n, Vec3& t1, Vec3& t2) {
 
 ShellModel::ShellModel(const Scene& sc, const ParticleModel& m) : scene(sc), model(m) {
   const SolverControls& ctl = scene.solver;
-  points = makeStressPoints(model);
+  points = makeStressPoints(model, ctl.stressPointsPerCell);
+  // With the Gauss rule (several points per cell) the cell is fully integrated: no zero-energy
+  // modes to control, so no hourglass control (docs/solver.md, "Gauss points per cell").
+  const bool gaussRule = ctl.stressPointsPerCell > 1;
+  if (gaussRule && ctl.stabilisation == "strain_gradient")
+    throw Error(
+        "solver.stress_points_per_cell: 4 does not combine with stabilisation: strain_gradient "
+        "(the Gauss rule needs no stabilisation)");
   stressTable = stressPointShapeFunctions(model, points, ctl.supportFactor,
                                           ctl.shapeFunctionBasis == "quadratic");
   if (ctl.integrationCorrection)
@@ -93,9 +100,9 @@ ShellModel::ShellModel(const Scene& sc, const ParticleModel& m) : scene(sc), mod
   const bool strainGradient = ctl.stabilisation == "strain_gradient";
   forces = std::make_unique<ShellForces>(
       model, points, stressTable, ctl.thicknessPoints,
-      strainGradient ? 0.0 : ctl.hourglassCoefficient, HourglassVector::kReproducing,
+      strainGradient || gaussRule ? 0.0 : ctl.hourglassCoefficient, HourglassVector::kReproducing,
       ctl.hourglassStiffness == "tangent",
-      HourglassOptions{strainGradient ? 0.0 : ctl.membraneHourglassCoefficient,
+      HourglassOptions{strainGradient || gaussRule ? 0.0 : ctl.membraneHourglassCoefficient,
                        ctl.hourglassBasis == "quadratic", ctl.membraneHourglassCurvature});
   if (strainGradient) {
     StrainGradientTable sg = strainGradientTable(model, points, stressTable, ctl.supportFactor);
@@ -409,6 +416,30 @@ void RunOutput::frame(const ShellState& state, const std::vector<double>& veloci
     const double s11 = 0.5 * (ms(g0).stress[0] + ms(g1).stress[0]);
     const double s22 = 0.5 * (ms(g0).stress[1] + ms(g1).stress[1]);
     f.thicknessStrain[s] = -mat.poissonRatio * (s11 + s22) / mat.youngsModulus;
+  }
+  if (shell_.points.multiplePerCell()) {
+    // The file holds cell fields: with several stress points per cell, the largest plastic
+    // strain and stress of the cell's points and the area-weighted mean thickness strain.
+    const StressPoints& sp = shell_.points;
+    for (std::size_t c = 0; c < m.numCells(); ++c) {
+      double pm = 0.0, px = 0.0, sm = 0.0, sx = 0.0, ts = 0.0, w = 0.0;
+      for (int s = sp.cellPoint[c]; s < sp.cellPoint[c + 1]; ++s) {
+        pm = std::max(pm, f.plasticStrainMid[s]);
+        px = std::max(px, f.plasticStrainMax[s]);
+        sm = std::max(sm, f.misesMid[s]);
+        sx = std::max(sx, f.misesMax[s]);
+        ts += sp.weight[s] * f.thicknessStrain[s];
+        w += sp.weight[s];
+      }
+      f.plasticStrainMid[c] = pm;
+      f.plasticStrainMax[c] = px;
+      f.misesMid[c] = sm;
+      f.misesMax[c] = sx;
+      f.thicknessStrain[c] = w > 0.0 ? ts / w : 0.0;
+    }
+    for (std::vector<double>* v :
+         {&f.plasticStrainMid, &f.plasticStrainMax, &f.misesMid, &f.misesMax, &f.thicknessStrain})
+      v->resize(m.numCells());
   }
   f.particlePlasticStrainMax.assign(n, 0.0);
   for (std::size_t c = 0; c < m.numCells(); ++c)

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <sstream>
 #include <tuple>
 
@@ -477,6 +478,7 @@ std::vector<double> vciBoundaryIntegral(const ParticleModel& model, const Stress
   const std::size_t ng = 2 * edges.size();
   std::vector<double> gx(ng), gy(ng), gz(ng), radius(ng), gw(ng), nu(3 * ng);
   std::vector<int> comp(ng);
+  std::vector<std::size_t> edgePoint(edges.size());
   const double g = 1.0 / std::sqrt(3.0);
   for (std::size_t e = 0; e < edges.size(); ++e) {
     const Edge& E = edges[e];
@@ -485,13 +487,24 @@ std::vector<double> vciBoundaryIntegral(const ParticleModel& model, const Stress
     const double len = std::sqrt(dot3(t, t));
     // Outward in-plane normal: t × e3 of the edge's cell, turned away from the cell centroid
     // (the winding convention then does not matter).
-    const double* e3 = &points.e3[3 * E.cell];
+    // The frame of the edge's cell's stress point nearest to the edge's middle (its centroid
+    // with one point per cell).
+    std::size_t sc = static_cast<std::size_t>(points.firstPoint(E.cell));
+    double best = std::numeric_limits<double>::infinity();
+    for (int q = points.firstPoint(E.cell); q < points.firstPoint(E.cell + 1); ++q) {
+      const double dq[3] = {0.5 * (pa[0] + pb[0]) - points.x[q],
+                            0.5 * (pa[1] + pb[1]) - points.y[q],
+                            0.5 * (pa[2] + pb[2]) - points.z[q]};
+      if (dot3(dq, dq) < best) best = dot3(dq, dq), sc = static_cast<std::size_t>(q);
+    }
+    edgePoint[e] = sc;
+    const double* e3 = &points.e3[3 * sc];
     double n[3] = {t[1] * e3[2] - t[2] * e3[1], t[2] * e3[0] - t[0] * e3[2],
                    t[0] * e3[1] - t[1] * e3[0]};
     const double nn = std::sqrt(dot3(n, n));
-    const double out[3] = {0.5 * (pa[0] + pb[0]) - points.x[E.cell],
-                           0.5 * (pa[1] + pb[1]) - points.y[E.cell],
-                           0.5 * (pa[2] + pb[2]) - points.z[E.cell]};
+    const double out[3] = {0.5 * (pa[0] + pb[0]) - points.x[sc],
+                           0.5 * (pa[1] + pb[1]) - points.y[sc],
+                           0.5 * (pa[2] + pb[2]) - points.z[sc]};
     const double sign = dot3(n, out) < 0.0 ? -1.0 : 1.0;
     for (int q = 0; q < 2; ++q) {
       const std::size_t i = 2 * e + q;
@@ -499,7 +512,7 @@ std::vector<double> vciBoundaryIntegral(const ParticleModel& model, const Stress
       gx[i] = pa[0] + f * t[0];
       gy[i] = pa[1] + f * t[1];
       gz[i] = pa[2] + f * t[2];
-      radius[i] = supportFactor * spacing[E.cell];
+      radius[i] = supportFactor * spacing[sc];
       gw[i] = 0.5 * len;
       comp[i] = E.component;
       for (int d = 0; d < 3; ++d) nu[3 * i + d] = sign * n[d] / nn;
@@ -513,7 +526,7 @@ std::vector<double> vciBoundaryIntegral(const ParticleModel& model, const Stress
   for (std::size_t i = 0; i < ng; ++i) {
     const int b = nb.offset[i], cnt = nb.offset[i + 1] - b;
     N.assign(cnt, 0.0);
-    const std::size_t cell = edges[i / 2].cell;
+    const std::size_t cell = edgePoint[i / 2];
     const Vec3 e1{points.e1[3 * cell], points.e1[3 * cell + 1], points.e1[3 * cell + 2]};
     const Vec3 e2{points.e2[3 * cell], points.e2[3 * cell + 1], points.e2[3 * cell + 2]};
     const std::span<const int> nbrs(nb.particle.data() + b, cnt);

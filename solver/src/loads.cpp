@@ -52,9 +52,10 @@ bool boolParam(const LoadSpec& spec, const std::string& key, bool fallback) {
 class SurfaceLoad : public Load {
  public:
   SurfaceLoad(const LoadSpec& spec, const LoadContext& ctx) : spec_(spec), ctx_(ctx) {
+    // The mask is per cell; a cell's stress points (one, or its Gauss points) take its load.
     const std::vector<char> mask = spec.region.cellMask(ctx.model);
     for (std::size_t s = 0; s < ctx.points.size(); ++s)
-      if (mask[s]) cells_.push_back(static_cast<int>(s));
+      if (mask[ctx.points.cellOf(s)]) cells_.push_back(static_cast<int>(s));
     if (cells_.empty()) throw specError(spec, "", "the region selects no cells to load");
   }
   void add(double t, const ShellState& state, std::vector<double>& force,

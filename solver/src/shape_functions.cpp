@@ -199,8 +199,20 @@ double evaluateShapeFunctions(const ParticleModel& model, const Vec3& x, const V
 std::vector<double> stressPointSupportSpacing(const ParticleModel& model,
                                               const StressPoints& points) {
   std::vector<double> d(points.size());
-  for (std::size_t s = 0; s < points.size(); ++s)
-    d[s] = cellSpacing(model, s, {points.x[s], points.y[s], points.z[s]});
+  if (!points.multiplePerCell()) {
+    for (std::size_t s = 0; s < points.size(); ++s)
+      d[s] = cellSpacing(model, s, {points.x[s], points.y[s], points.z[s]});
+    return d;
+  }
+  // Several points per cell (the Gauss rule): each takes its cell's support, measured about
+  // the cell's centroid as for the one-point rule, so the supports are the same in both.
+  for (std::size_t m = 0; m + 1 < points.cellPoint.size(); ++m) {
+    Vec3 c, normal;
+    double area = 0.0;
+    model.cellGeometry(m, c, area, normal);
+    const double dm = cellSpacing(model, m, c);
+    for (int s = points.cellPoint[m]; s < points.cellPoint[m + 1]; ++s) d[s] = dm;
+  }
   return d;
 }
 
@@ -260,8 +272,8 @@ ShapeFunctionTable stressPointShapeFunctions(const ParticleModel& model, const S
         {points.e2[3 * s], points.e2[3 * s + 1], points.e2[3 * s + 2]}, support[s],
         std::span<const int>(nb.particle.data() + nb.offset[s], count), scratch, {}, {}, quadratic);
     std::ostringstream msg;
-    msg << "shape functions: stress point " << s << " (cell " << s << " of component "
-        << componentName(model, points.component[s]) << ") at "
+    msg << "shape functions: stress point " << s << " (cell " << points.cellOf(s)
+        << " of component " << componentName(model, points.component[s]) << ") at "
         << fmtPoint(points.x[s], points.y[s], points.z[s])
         << " has a singular moment matrix: " << count
         << " neighbour particle(s) within the support a = " << support[s]

@@ -313,7 +313,8 @@ ShellForces::ShellForces(const ParticleModel& model, const StressPoints& points,
         zeta = d[0] * e3[0] + d[1] * e3[1] + d[2] * e3[2];
       };
       double d1 = 0.0, d2 = 0.0;
-      const int k0 = model.cellOffset[s], k1 = model.cellOffset[s + 1];
+      const int cs = points.cellOf(s);
+      const int k0 = model.cellOffset[cs], k1 = model.cellOffset[cs + 1];
       for (int k = k0; k < k1; ++k) {
         double xi, eta, zeta;
         offsets(model.cellNodes[k], xi, eta, zeta);
@@ -428,14 +429,15 @@ ShellForces::ShellForces(const ParticleModel& model, const StressPoints& points,
   }
   for (std::size_t s = 0;
        s < ns && hourglassQ_ > 0.0 && hourglassVector_ == HourglassVector::kCellCorners; ++s) {
-    if (model.cellOffset[s + 1] - model.cellOffset[s] != 4) continue;
+    const int cs = points.cellOf(s);
+    if (model.cellOffset[cs + 1] - model.cellOffset[cs] != 4) continue;
     for (int a = 0; a < 4; ++a) {
-      const int node = model.cellNodes[model.cellOffset[s] + a];
+      const int node = model.cellNodes[model.cellOffset[cs] + a];
       for (int j = table.offset[s]; j < table.offset[s + 1]; ++j)
         if (table.particle[j] == node) cornerSlot_[4 * s + a] = j;
       if (cornerSlot_[4 * s + a] < 0)
         throw Error("solver: corner particle " + std::to_string(node) + " of cell " +
-                    std::to_string(s) +
+                    std::to_string(cs) +
                     " is outside its stress point's support; hourglass control needs "
                     "solver.support_factor above 0.71");
     }

@@ -194,6 +194,10 @@ struct SolverControls {
   /// B-bar on the membrane part against membrane locking (docs/solver.md, "Projected membrane
   /// strain").
   std::string membraneStrain = "standard";
+  /// Stress points per cell: 1 (default: the centroid, with the hourglass control) or 4 (the
+  /// Gauss rule: 2 × 2 points on a quadrilateral, 3 on a triangle, each with its share of the
+  /// cell's area; no hourglass control; docs/solver.md, "Gauss points per cell").
+  int stressPointsPerCell = 1;
   /// Variationally consistent integration: correct the stress-point derivatives so that the
   /// one-point integration satisfies the divergence identity (docs/solver.md).
   bool integrationCorrection = true;

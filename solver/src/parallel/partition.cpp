@@ -58,7 +58,7 @@ Ownership partitionModel(const ParticleModel& model, const StressPoints& points,
   Ownership own;
   own.pointStart =
       partitionByCost(stressPointCosts(model, points, stressTable, thicknessPoints), parts);
-  // First cell of each particle (cells = stress points); a particle in no cell takes the first
+  // First cell of each particle (its first stress point); a particle in no cell takes the first
   // stress point whose stencil names it.
   const std::size_t n = model.numParticles(), ns = points.size();
   constexpr std::size_t kNone = std::numeric_limits<std::size_t>::max();
@@ -66,7 +66,7 @@ Ownership partitionModel(const ParticleModel& model, const StressPoints& points,
   for (std::size_t c = 0; c < model.numCells(); ++c)
     for (int k = model.cellOffset[c]; k < model.cellOffset[c + 1]; ++k) {
       std::size_t& f = first[static_cast<std::size_t>(model.cellNodes[k])];
-      f = std::min(f, c);
+      f = std::min(f, static_cast<std::size_t>(points.firstPoint(c)));
     }
   for (std::size_t s = 0; s < ns; ++s)
     for (int j = stressTable.offset[s]; j < stressTable.offset[s + 1]; ++j) {
