@@ -99,9 +99,10 @@ TEST(GaussPoints, IntegrationCorrectionHoldsOnTheGaussPoints) {
 }
 
 // Dense eigenvalues of the probed linear stiffness of a free 7 × 7 plate and of a free curved
-// (paraboloid) patch with no hourglass control: with one point per cell the flat plate has the
+// (paraboloid) patch with no hourglass control: with one point per cell both have the
 // checkerboards as zero-energy modes besides the 6 rigid motions and the n drilling rotations
-// (about the fibers, no stiffness); with the Gauss points only those 6 + n are left.
+// (about the fibers, no stiffness; measured 59 = 55 + 4); with the Gauss points only those
+// 6 + n are left.
 TEST(GaussPoints, NoZeroEnergyModesWithoutHourglassControl) {
   for (const bool curved : {false, true}) {
     const ParticleModel model = patchModel(7, 0.0, curved);
@@ -127,12 +128,13 @@ TEST(GaussPoints, NoZeroEnergyModesWithoutHourglassControl) {
           next = std::min(next, std::fabs(ev[i]));
       }
       zeros[perCell == 4] = z;
-      std::printf("%s, %d point(s) per cell, no hourglass control: %d zero modes (6 + %zu "
-                  "expected), smallest other eigenvalue / largest %.2e\n",
-                  curved ? "paraboloid" : "plate", perCell, z, n, next / top);
+      std::printf(
+          "%s, %d point(s) per cell, no hourglass control: %d zero modes (6 + %zu "
+          "expected), smallest other eigenvalue / largest %.2e\n",
+          curved ? "paraboloid" : "plate", perCell, z, n, next / top);
     }
     EXPECT_EQ(zeros[1], static_cast<int>(6 + n));
-    if (!curved) EXPECT_GT(zeros[0], zeros[1]);
+    EXPECT_GT(zeros[0], zeros[1]);
   }
 }
 
@@ -202,8 +204,9 @@ TEST(GaussPoints, OneAndTwoThreadsAndRestartAreBitIdentical) {
   const History& h1 = r1.history();
   const double we = h1.externalWork.back(), ie = h1.internalEnergy.back(),
                ke = h1.kineticEnergy.back();
-  std::printf("external %.4e J, internal %.4e J, kinetic %.4e J, hourglass %.1e J: imbalance %.2e\n",
-              we, ie, ke, h1.hourglassEnergy.back(), std::fabs(we - ie - ke) / we);
+  std::printf(
+      "external %.4e J, internal %.4e J, kinetic %.4e J, hourglass %.1e J: imbalance %.2e\n", we,
+      ie, ke, h1.hourglassEnergy.back(), std::fabs(we - ie - ke) / we);
   EXPECT_LT(std::fabs(we - ie - ke), 1e-3 * we);
   EXPECT_EQ(h1.hourglassEnergy.back(), 0.0);
   for (const fs::path& other : {two, cut}) {
