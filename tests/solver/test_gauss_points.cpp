@@ -7,6 +7,7 @@
 #include <Eigen/Dense>
 #include <Eigen/SparseCore>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -81,6 +82,44 @@ TEST(GaussPoints, PointsWeightsAndFrames) {
                 curved ? "paraboloid" : "plate", worstSum, worstUnit);
     EXPECT_LT(worstSum, 1e-14);
     EXPECT_LT(worstUnit, 1e-14);
+  }
+}
+
+// A triangle gets the 3-point rule: at the barycentric (2/3, 1/6, 1/6) points, a third of its
+// area each (a jittered plate whose quadrilaterals are split into two triangles).
+TEST(GaussPoints, TrianglesGetTheThreePointRule) {
+  ParticleModel model = patchModel(7, 0.3, false);
+  std::vector<int> offset{0}, nodes, comp;
+  for (std::size_t m = 0; m < model.numCells(); ++m) {
+    const int* q = &model.cellNodes[model.cellOffset[m]];
+    for (const std::array<int, 3> t :
+         {std::array<int, 3>{q[0], q[1], q[2]}, std::array<int, 3>{q[0], q[2], q[3]}}) {
+      nodes.insert(nodes.end(), t.begin(), t.end());
+      offset.push_back(static_cast<int>(nodes.size()));
+      comp.push_back(model.cellComponent[m]);
+    }
+  }
+  model.cellOffset = offset;
+  model.cellNodes = nodes;
+  model.cellComponent = comp;
+  const StressPoints g = makeStressPoints(model, 4);
+  ASSERT_EQ(g.size(), 3 * model.numCells());
+  for (std::size_t m = 0; m < model.numCells(); ++m) {
+    Vec3 c, nrm;
+    double area = 0.0;
+    model.cellGeometry(m, c, area, nrm);
+    ASSERT_EQ(g.cellPoint[m + 1] - g.cellPoint[m], 3);
+    for (int q = 0; q < 3; ++q) {
+      const int s = g.cellPoint[m] + q;
+      EXPECT_NEAR(g.weight[s], area / 3.0, 1e-15 * area);
+      Vec3 expect{0, 0, 0};
+      for (int k = 0; k < 3; ++k) {
+        const Vec3 p = model.position(model.cellNodes[model.cellOffset[m] + k]);
+        for (int d = 0; d < 3; ++d) expect[d] += (k == q ? 2.0 / 3.0 : 1.0 / 6.0) * p[d];
+      }
+      EXPECT_NEAR(g.x[s], expect[0], 1e-15);
+      EXPECT_NEAR(g.y[s], expect[1], 1e-15);
+    }
   }
 }
 
