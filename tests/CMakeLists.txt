@@ -63,11 +63,13 @@ if(SHIPRK_MPI)
     set_tests_properties(Mpi.Run.CliPlateResultsAreTheSerialBits PROPERTIES LABELS mpi
                          TIMEOUT 300)
     # Stopped by SIGTERM to mpirun at 2 ranks (checkpoint), continued at 3 and at 1 (--restart);
-    # the plate run 30 times longer (7 839 steps), so that the signal comes during the run.
+    # the plate run 330 times longer (87 000 steps, about 13 s at 2 ranks on a loaded 2-core
+    # machine): the signal follows the first progress line (2 s of wall time); at 30 times
+    # longer the run ended before it on a less loaded machine.
     add_test(NAME Mpi.Run.CliStoppedAt2RanksContinuesAt3And1
              COMMAND ${SHIPRK_MPI_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/parallel/mpirun_cli.py
                      $<TARGET_FILE:shiprk> ${MPIEXEC_EXECUTABLE}
-                     ${CMAKE_CURRENT_SOURCE_DIR}/scenes/cli_small_plate.yaml --end-time 9e-3 2:3
+                     ${CMAKE_CURRENT_SOURCE_DIR}/scenes/cli_small_plate.yaml --end-time 0.1 2:3
                      2:1)
     set_tests_properties(Mpi.Run.CliStoppedAt2RanksContinuesAt3And1 PROPERTIES LABELS mpi
                          TIMEOUT 300)
