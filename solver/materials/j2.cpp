@@ -531,8 +531,45 @@ class J2Material final : public MaterialModel {
     // rate effects not included (hourglass.hpp, HourglassTangent).
     const double H = m.isotropicHardening + m.kinematicHardening;
     const double plasticRatio = H / (m.youngsModulus + H);
+    // The elastic trial state in place, with the moduli of elasticStress computed once for the
+    // batch (the same expressions, so the same bits as solveReturn's elastic exits): most points
+    // of a run end there. Anything else (a non-finite input, a trial state beyond the yield
+    // surface) takes solveReturn below, which starts again from the state as it was.
+    const double e = m.youngsModulus, nu = m.poissonRatio;
+    const double cn = e / (1.0 - nu * nu);
+    const double gm = e / (2.0 * (1.0 + nu));
+    const double gs = m.shearCorrection * gm;
+    const bool elasticMaterial = m.isElastic();
+    const bool dtOk = std::isfinite(b.dt) && b.dt >= 0.0;
     for (int g = 0; g < b.count; ++g) {
       double* p = b.state + static_cast<std::size_t>(g) * b.stride;
+      if (dtOk) {
+        const double* de = &b.strain[5 * g];
+        const double ds[5] = {cn * (de[0] + nu * de[1]), cn * (nu * de[0] + de[1]), gm * de[2],
+                              gs * de[3], gs * de[4]};
+        double trial[5], xi[5], check = p[kPlasticStrainSlot] + p[kRate];
+        for (int c = 0; c < 5; ++c) {
+          trial[c] = p[kStressSlot + c] + ds[c];
+          xi[c] = trial[c] - p[kBack + c];
+          check += de[c] + p[kStressSlot + c] + p[kBack + c];
+        }
+        // A finite sum means every input is finite (a NaN or infinity would propagate).
+        if (std::isfinite(check)) {
+          bool elastic = elasticMaterial;
+          if (!elastic) {
+            const double kappaN = m.yieldStress + m.isotropicHardening * p[kPlasticStrainSlot];
+            elastic = !(pNorm2(xi) > kappaN * kappaN);
+          }
+          if (elastic) {
+            for (int c = 0; c < 5; ++c) p[kStressSlot + c] = trial[c];
+            p[kRate] = 0.0;
+            b.plastic[g] = false;
+            b.plasticWork[g] = 0.0;
+            b.tangentRatio[g] = 1.0;
+            continue;
+          }
+        }
+      }
       MaterialState ms;
       for (int c = 0; c < 5; ++c) {
         ms.stress[c] = p[kStressSlot + c];

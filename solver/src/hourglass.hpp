@@ -184,9 +184,55 @@ struct HourglassMomentFree {
     }
     r2max = 1.5625 * m + 1e-300;
   }
+  /// setWeights, and each point's weight(x) in w[0, n) (the force loop's hot path: the weights
+  /// computed once instead of in addPoint, spin and force, the divisions two at a time). The
+  /// same arithmetic as setWeights and weight(), so the same bits.
+  void setWeights(const double* X, const int* particles, int n, double* w) {
+    typedef double V2 __attribute__((vector_size(16)));
+    weighted = true;
+    const V2 nn = {static_cast<double>(n), static_cast<double>(n)};
+    V2 pxy = {0.0, 0.0};
+    double pz = 0.0;
+    int i = 0;
+    for (; i + 1 < n; i += 2) {
+      const double* a = &X[3 * particles[i]];
+      const double* b = &X[3 * particles[i + 1]];
+      const V2 qa = V2{a[0], a[1]} / nn, qb = V2{b[0], b[1]} / nn, qz = V2{a[2], b[2]} / nn;
+      pxy += qa;
+      pz += qz[0];
+      pxy += qb;
+      pz += qz[1];
+    }
+    if (i < n) {
+      const double* a = &X[3 * particles[i]];
+      pxy += V2{a[0], a[1]} / nn;
+      pz += a[2] / n;
+    }
+    p0[0] = pxy[0], p0[1] = pxy[1], p0[2] = pz;
+    double m = 0.0;
+    for (i = 0; i < n; ++i) {
+      const double* x = &X[3 * particles[i]];
+      double r2 = 0.0;
+      for (int d = 0; d < 3; ++d) r2 += (x[d] - p0[d]) * (x[d] - p0[d]);
+      w[i] = r2;
+      m = std::max(m, r2);
+    }
+    r2max = 1.5625 * m + 1e-300;
+    const V2 rr = {r2max, r2max}, one = {1.0, 1.0};
+    for (i = 0; i + 1 < n; i += 2) {
+      const V2 u = one - V2{w[i], w[i + 1]} / rr;
+      w[i] = u[0] > 0.0 ? u[0] * u[0] : 0.0;
+      w[i + 1] = u[1] > 0.0 ? u[1] * u[1] : 0.0;
+    }
+    if (i < n) {
+      const double u = 1.0 - w[i] / r2max;
+      w[i] = u > 0.0 ? u * u : 0.0;
+    }
+  }
 
-  void addPoint(const double x[3]) {
-    const double w = weight(x);
+  void addPoint(const double x[3]) { addPoint(x, weight(x)); }
+  /// addPoint with the point's weight given (weight(x)).
+  void addPoint(const double x[3], double w) {
     for (int d = 0; d < 3; ++d) centre[d] += w * x[d];
     for (int a = 0; a < 3; ++a)
       for (int b = 0; b < 3; ++b) J[a][b] += w * x[a] * x[b];  // second moments about the origin
@@ -233,12 +279,17 @@ struct HourglassMomentFree {
   /// correction's power is −(H × F)·ω_s, so the corotational rate of H must use this spin, not the
   /// stress point's frame: stencilHourglassRate. False (ω_s = 0) for a degenerate stencil.
   bool spin(const double* X, const double* V, const int* particles, int n, double w[3]) const {
+    return spin(X, V, particles, n, nullptr, w);
+  }
+  /// spin with the points' weights given (weights[i] = weight(x_i); nullptr: weight()).
+  bool spin(const double* X, const double* V, const int* particles, int n, const double* weights,
+            double w[3]) const {
     double L[3] = {0, 0, 0};
     for (int i = 0; i < n; ++i) {
       const double* x = &X[3 * particles[i]];
       const double* v = &V[3 * particles[i]];
       const double d[3] = {x[0] - centre[0], x[1] - centre[1], x[2] - centre[2]};
-      const double wi = weight(x);
+      const double wi = weights ? weights[i] : weight(x);
       L[0] += wi * (d[1] * v[2] - d[2] * v[1]);
       L[1] += wi * (d[2] * v[0] - d[0] * v[2]);
       L[2] += wi * (d[0] * v[1] - d[1] * v[0]);
@@ -246,9 +297,10 @@ struct HourglassMomentFree {
     return solve(L, w);
   }
   /// The correction force −w(x) α × (x − x̄) at a stencil point x (w = 1 unweighted).
-  void force(const double a[3], const double x[3], double f[3]) const {
+  void force(const double a[3], const double x[3], double f[3]) const { force(a, x, weight(x), f); }
+  /// force with the point's weight given (weight(x)).
+  void force(const double a[3], const double x[3], double w, double f[3]) const {
     const double d[3] = {x[0] - centre[0], x[1] - centre[1], x[2] - centre[2]};
-    const double w = weight(x);
     f[0] = -w * (a[1] * d[2] - a[2] * d[1]);
     f[1] = -w * (a[2] * d[0] - a[0] * d[2]);
     f[2] = -w * (a[0] * d[1] - a[1] * d[0]);

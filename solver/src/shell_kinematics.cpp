@@ -144,13 +144,15 @@ inline double momentFreeWork(const double Hmid[3], const double hqOld[3], const 
 /// operator of the stable step acts about the reference, where H is 0 or nearly so); with
 /// `weighted` the correction is weighted towards the stencil's middle (reproducing stencils,
 /// two spacings across; HourglassMomentFree::setWeights). Leaves the force and moment per unit
-/// γ in fl, ml and the correction in mf, alpha; returns the work.
+/// γ in fl, ml and the correction in mf, alpha; returns the work. With `weighted` and not
+/// `linear`, weights[0, count) receives each stencil point's weight (HourglassMomentFree::
+/// weight) for the caller's mf.force.
 template <class NoSpin>
 double hourglassUpdate(bool linear, double dt, const double q[3][3], const double H[3],
                        const double Hv[3], const double Hw[3], const double* X, const double* V,
-                       const int* particles, int count, bool weighted, const double k[3],
-                       const double kLoad[3], double* hq, double fl[3], double ml[3],
-                       HourglassMomentFree& mf, double alpha[3], NoSpin&& noSpin) {
+                       const int* particles, int count, bool weighted, double* weights,
+                       const double k[3], const double kLoad[3], double* hq, double fl[3],
+                       double ml[3], HourglassMomentFree& mf, double alpha[3], NoSpin&& noSpin) {
   double g[5];
   for (int c = 0; c < 3; ++c) g[c] = q[c][0] * Hv[0] + q[c][1] * Hv[1] + q[c][2] * Hv[2];
   for (int c = 0; c < 2; ++c) g[3 + c] = q[c][0] * Hw[0] + q[c][1] * Hw[1] + q[c][2] * Hw[2];
@@ -159,9 +161,14 @@ double hourglassUpdate(bool linear, double dt, const double q[3][3], const doubl
   for (int d = 0; d < 3; ++d) Hmid[d] = H[d] - 0.5 * dt * Hv[d];
   bool stencilSpin = false;
   if (!linear) {
-    if (weighted) mf.setWeights(X, particles, count);
-    for (int i = 0; i < count; ++i) mf.addPoint(&X[3 * particles[i]]);
-    stencilSpin = mf.finish() && mf.spin(X, V, particles, count, spin);
+    if (weighted) {
+      mf.setWeights(X, particles, count, weights);
+      for (int i = 0; i < count; ++i) mf.addPoint(&X[3 * particles[i]], weights[i]);
+      stencilSpin = mf.finish() && mf.spin(X, V, particles, count, weights, spin);
+    } else {
+      for (int i = 0; i < count; ++i) mf.addPoint(&X[3 * particles[i]]);
+      stencilSpin = mf.finish() && mf.spin(X, V, particles, count, spin);
+    }
   }
   if (stencilSpin)
     stencilHourglassRate(q, Hv, Hmid, spin, g);
@@ -717,6 +724,9 @@ void ShellForces::evaluate(Mode mode, ShellState& state, double dt, std::vector<
   const std::size_t chunk =
       reference ? std::max<std::size_t>(1, (ns + threads - 1) / threads) : blockSize_;
   const std::size_t scratchRows = reference ? 0 : scratch_.size() / blocks_;
+  // Per-thread work rows (one per chunk of the schedule), each padded to cache lines.
+  const std::size_t workRows = (static_cast<std::size_t>(maxSlots_) + 7) / 8 * 8 + 8;
+  if (work_.size() < workRows * threads) work_.assign(workRows * threads, 0.0);
   force.resize(3 * n);
   moment.resize(3 * n);
   double* const F = force.data();
@@ -825,10 +835,20 @@ void ShellForces::evaluate(Mode mode, ShellState& state, double dt, std::vector<
           Va[d] = Vec2{va1[d], va2[d]}, Vb[d] = Vec2{vb1[d], vb2[d]};
         }
       }
+      // The reproducing hourglass vector's sums H = Σ γ_I x_I, Σ γ_I v_I, Σ γ_I ω_I in the same
+      // pass (the reference kernel takes a pass of their own below; the same sums, same bits).
+      const bool hgSums = !reference && !hgGamma_.empty();
+      double H[3] = {0, 0, 0}, Hv[3] = {0, 0, 0}, Hw[3] = {0, 0, 0};
       for (int j = reference ? e : b; j < e; ++j) {
         const int I = table_.particle[j], k = slotMember_[j];
         const double N = table_.N[j];
         const Vec2 Nd = {table_.dNdXi[j], table_.dNdEta[j]};
+        if (hgSums)
+          for (int d = 0; d < 3; ++d) {
+            H[d] += hgGamma_[j] * X[3 * I + d];
+            Hv[d] += hgGamma_[j] * Vel[3 * I + d];
+            Hw[d] += hgGamma_[j] * W[3 * I + d];
+          }
         const double hh = 0.5 * model_.memberThickness[k];
         double ym[3], w[3];
         for (int d = 0; d < 3; ++d) ym[d] = 0.5 * (Y[3 * k + d] + Yp[3 * k + d]);
@@ -1152,38 +1172,18 @@ void ShellForces::evaluate(Mode mode, ShellState& state, double dt, std::vector<
         pointWork_[s] = work;
         pointPlastic_[s] = plastic;
       }
-      // A degenerate frame (collapsed stress point) leaves Pa = Pb = 0; the blow-up watch of the
-      // time loop then reports the run instead of a NaN spreading from here.
-      for (int j = b; j < e; ++j) {
-        const int k = slotMember_[j];
-        const double N = table_.N[j], Nx = table_.dNdXi[j], Ny = table_.dNdEta[j];
-        const double hh = 0.5 * model_.memberThickness[k];
-        double t[3];
-        double* out = slots + 6 * (j - b);
-        for (int r = 0; r < 3; ++r) {
-          out[r] = Pa[r][0] * Nx + Pa[r][1] * Ny;
-          t[r] = Pb[r][0] * Nx + Pb[r][1] * Ny + Pa[r][2] * N;
-        }
-        if (sg) {
-          // The parts conjugate to V,ξ = [Σ Ψξξ ṽ, Σ Ψξη ṽ, Σ N,ξ w̃] and V,η.
-          const double pxx = sgNxx_[j], pxy = sgNxy_[j], pyy = sgNyy_[j];
-          for (int r = 0; r < 3; ++r) {
-            out[r] +=
-                P2a[0][r][0] * pxx + P2a[0][r][1] * pxy + P2a[1][r][0] * pxy + P2a[1][r][1] * pyy;
-            t[r] += P2b[0][r][0] * pxx + P2b[0][r][1] * pxy + P2b[1][r][0] * pxy +
-                    P2b[1][r][1] * pyy + P2a[0][r][2] * Nx + P2a[1][r][2] * Ny;
-          }
-        }
-        double m[3];
-        cross(&Y[3 * k], t, m);
-        for (int r = 0; r < 3; ++r) out[3 + r] = hh * m[r];
-      }
       pointHourglass_[s] = 0.0;
       const double* hgK = hgStiffness_.empty() ? nullptr : &hgStiffness_[3 * s];
-      if (ok && hgK && (hgK[0] > 0.0 || hgK[1] > 0.0 || hgK[2] > 0.0)) {
+      const bool hgReproducing = ok && hgK && (hgK[0] > 0.0 || hgK[1] > 0.0 || hgK[2] > 0.0);
+      // The reproducing control's resultants before the slots, so that one pass over them adds
+      // both parts of each slot's force (the same sum as before: the stress part, then the
+      // hourglass part) and gives it to its particle.
+      HourglassMomentFree mf;
+      double fl[3] = {0, 0, 0}, ml[3] = {0, 0, 0}, alpha[3] = {0, 0, 0};
+      double* const weights = work_.data() + workRows * (s / chunk);
+      if (hgReproducing) {
         // Hourglass control with the reproducing hourglass vector over all neighbours.
-        double H[3] = {0, 0, 0}, Hv[3] = {0, 0, 0}, Hw[3] = {0, 0, 0};
-        for (int j = b; j < e; ++j) {
+        for (int j = hgSums ? e : b; j < e; ++j) {
           const int I = table_.particle[j];
           for (int d = 0; d < 3; ++d) {
             H[d] += hgGamma_[j] * X[3 * I + d];
@@ -1203,24 +1203,73 @@ void ShellForces::evaluate(Mode mode, ShellState& state, double dt, std::vector<
           }
           if (frame(s1, s2, q0)) corotationalHourglassRate(q, q0, H, Hv, dt, g);
         };
-        HourglassMomentFree mf;
-        double fl[3], ml[3], alpha[3];
         const double hw =
             hourglassUpdate(linear, dt, q, H, Hv, Hw, X, Vel, &table_.particle[b], e - b,
-                            /*weighted*/ true, hgK, kLoad,
+                            /*weighted*/ true, weights, hgK, kLoad,
                             linear ? nullptr : &state.hourglass[kHourglassResultants * s], fl, ml,
                             mf, alpha, frameRate);
         if (!linear) pointHourglass_[s] = hw;
-        for (int j = b; j < e; ++j) {
-          double* out = slots + 6 * (j - b);
+      }
+      // A degenerate frame (collapsed stress point) leaves Pa = Pb = 0; the blow-up watch of the
+      // time loop then reports the run instead of a NaN spreading from here.
+      // Cell-corner control (rare): its forces go into the slots after this loop, and the slots
+      // to the particles after them.
+      const bool corners = !hgReproducing && ok && !cornerSlot_.empty() && cornerSlot_[4 * s] >= 0;
+      const bool direct = !reference && !corners;
+      const int blk = static_cast<int>(s / chunk);
+      int* const next = reference ? nullptr : &tailNext_[kCounterStride * blk];
+      for (int j = b; j < e; ++j) {
+        const int k = slotMember_[j];
+        const double N = table_.N[j], Nx = table_.dNdXi[j], Ny = table_.dNdEta[j];
+        const double hh = 0.5 * model_.memberThickness[k];
+        double t[3];
+        double out[6];
+        for (int r = 0; r < 3; ++r) {
+          out[r] = Pa[r][0] * Nx + Pa[r][1] * Ny;
+          t[r] = Pb[r][0] * Nx + Pb[r][1] * Ny + Pa[r][2] * N;
+        }
+        if (sg) {
+          // The parts conjugate to V,ξ = [Σ Ψξξ ṽ, Σ Ψξη ṽ, Σ N,ξ w̃] and V,η.
+          const double pxx = sgNxx_[j], pxy = sgNxy_[j], pyy = sgNyy_[j];
+          for (int r = 0; r < 3; ++r) {
+            out[r] +=
+                P2a[0][r][0] * pxx + P2a[0][r][1] * pxy + P2a[1][r][0] * pxy + P2a[1][r][1] * pyy;
+            t[r] += P2b[0][r][0] * pxx + P2b[0][r][1] * pxy + P2b[1][r][0] * pxy +
+                    P2b[1][r][1] * pyy + P2a[0][r][2] * Nx + P2a[1][r][2] * Ny;
+          }
+        }
+        double m[3];
+        cross(&Y[3 * k], t, m);
+        for (int r = 0; r < 3; ++r) out[3 + r] = hh * m[r];
+        if (hgReproducing) {
           double fc[3];
-          mf.force(alpha, &X[3 * table_.particle[j]], fc);
+          if (linear)
+            mf.force(alpha, &X[3 * table_.particle[j]], fc);
+          else
+            mf.force(alpha, &X[3 * table_.particle[j]], weights[j - b], fc);
           for (int d = 0; d < 3; ++d) {
             out[d] += hgGamma_[j] * fl[d] + fc[d];
             out[3 + d] += hgGamma_[j] * ml[d];
           }
         }
-      } else if (ok && !cornerSlot_.empty() && cornerSlot_[4 * s] >= 0) {
+        if (direct) {
+          // Into the particle if this is its first block, else to the tail.
+          const int I = table_.particle[j];
+          if (firstBlock_[I] == blk) {
+            for (int r = 0; r < 3; ++r) {
+              F[3 * I + r] += out[r];
+              M[3 * I + r] += out[3 + r];
+            }
+          } else {
+            double* tl = &tail_[6 * static_cast<std::size_t>((*next)++)];
+            for (int r = 0; r < 6; ++r) tl[r] = out[r];
+          }
+        } else {
+          double* o = slots + 6 * (j - b);
+          for (int r = 0; r < 6; ++r) o[r] = out[r];
+        }
+      }
+      if (corners) {
         // Hourglass control (hourglass.hpp): corners in the mid-configuration corotational frame.
         const int* cs = &cornerSlot_[4 * s];
         double p[4][3], mean[3] = {0, 0, 0}, t = 0.0;
@@ -1248,7 +1297,7 @@ void ShellForces::evaluate(Mode mode, ShellState& state, double dt, std::vector<
           if (hourglassTangent_) hgTangent.scale(kLoad);
           // Hourglass rates γ·v (local membrane 1, 2, transverse) and γ·ω (local in-plane 1, 2),
           // in the end frame q, the frame the forces are applied in (the work is their power).
-          double H[3] = {0, 0, 0}, Hv[3] = {0, 0, 0}, Hw[3] = {0, 0, 0};
+          for (int d = 0; d < 3; ++d) H[d] = Hv[d] = Hw[d] = 0.0;  // the corners' own sums
           int corner[4];
           for (int a = 0; a < 4; ++a) {
             const int I = table_.particle[cs[a]];
@@ -1262,12 +1311,11 @@ void ShellForces::evaluate(Mode mode, ShellState& state, double dt, std::vector<
           // The corners' γ is orthogonal to their in-plane coordinates, so H is the warp of the
           // cell, and its moment with the membrane resultant (hourglass.hpp); without a spin of
           // their own (collinear corners) the rates stay the plain projection.
-          HourglassMomentFree mf;
-          double fl[3], ml[3], alpha[3];
-          const double hw =
-              hourglassUpdate(linear, dt, q, H, Hv, Hw, X, Vel, corner, 4, /*weighted*/ false, k,
-                              kLoad, linear ? nullptr : &state.hourglass[kHourglassResultants * s],
-                              fl, ml, mf, alpha, [](double*) {});
+          // (mf, fl, ml, alpha: those declared above, unused by the reproducing control here.)
+          const double hw = hourglassUpdate(
+              linear, dt, q, H, Hv, Hw, X, Vel, corner, 4, /*weighted*/ false, nullptr, k, kLoad,
+              linear ? nullptr : &state.hourglass[kHourglassResultants * s], fl, ml, mf, alpha,
+              [](double*) {});
           if (!linear) pointHourglass_[s] = hw;
           for (int a = 0; a < 4; ++a) {
             double* out = slots + 6 * (cs[a] - b);
@@ -1281,10 +1329,8 @@ void ShellForces::evaluate(Mode mode, ShellState& state, double dt, std::vector<
         }
       }
       if (!linear) pointHourglass_[s] += sgWork;  // the stabilisation's work is hourglass work
-      if (!reference) {
+      if (!reference && corners) {
         // Into the particles whose first block this is; the others' slots to the tail.
-        const int blk = static_cast<int>(s / chunk);
-        int& next = tailNext_[kCounterStride * blk];
         for (int j = b; j < e; ++j) {
           const int I = table_.particle[j];
           const double* in = slots + 6 * (j - b);
@@ -1294,8 +1340,8 @@ void ShellForces::evaluate(Mode mode, ShellState& state, double dt, std::vector<
               M[3 * I + r] += in[3 + r];
             }
           } else {
-            double* t = &tail_[6 * static_cast<std::size_t>(next++)];
-            for (int r = 0; r < 6; ++r) t[r] = in[r];
+            double* tl = &tail_[6 * static_cast<std::size_t>((*next)++)];
+            for (int r = 0; r < 6; ++r) tl[r] = in[r];
           }
         }
       }

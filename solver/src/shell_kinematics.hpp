@@ -247,6 +247,9 @@ class ShellForces {
   std::vector<int> tailNext_;      ///< per block (padded): next free tail entry while evaluating
   std::vector<double> tail_;       ///< 6 per tail entry: force, moment contribution
   std::vector<double> scratch_;    ///< per block: 6 × maxSlots_, one stress point's slots
+  /// Per thread (chunk of the schedule), both assemblies: one stress point's per-slot work
+  /// (the hourglass correction's weights); sized by evaluate when the thread count grows.
+  std::vector<double> work_;
   // kSlotBuffer (the reference).
   std::vector<int> gatherOffset_;  ///< particle → its slots, size N+1
   std::vector<int> gatherSlot_;    ///< slots in ascending (stress point, neighbour) order
