@@ -1180,7 +1180,10 @@ void ShellForces::evaluate(Mode mode, ShellState& state, double dt, std::vector<
       // hourglass part) and gives it to its particle.
       HourglassMomentFree mf;
       double fl[3] = {0, 0, 0}, ml[3] = {0, 0, 0}, alpha[3] = {0, 0, 0};
-      double* const weights = work_.data() + workRows * (s / chunk);
+      // The thread's own row: s / chunk is the thread only where the loop starts at stress
+      // point 0 (a distributed rank's range starts anywhere, and two threads then shared a row).
+      double* const weights =
+          work_.data() + workRows * static_cast<std::size_t>(omp_get_thread_num());
       if (hgReproducing) {
         // Hourglass control with the reproducing hourglass vector over all neighbours.
         for (int j = hgSums ? e : b; j < e; ++j) {
