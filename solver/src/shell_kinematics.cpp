@@ -1221,6 +1221,19 @@ void ShellForces::evaluate(Mode mode, ShellState& state, double dt, std::vector<
       const bool direct = !reference && !corners;
       const int blk = static_cast<int>(s / chunk);
       int* const next = reference ? nullptr : &tailNext_[kCounterStride * blk];
+      // A slot's 6 numbers into its particle if this is the particle's first block, else to the
+      // tail (in slot order, summed after the loop).
+      auto assemble = [&](int I, const double* in) {
+        if (firstBlock_[I] == blk) {
+          for (int r = 0; r < 3; ++r) {
+            F[3 * I + r] += in[r];
+            M[3 * I + r] += in[3 + r];
+          }
+        } else {
+          double* tl = &tail_[6 * static_cast<std::size_t>((*next)++)];
+          for (int r = 0; r < 6; ++r) tl[r] = in[r];
+        }
+      };
       for (int j = b; j < e; ++j) {
         const int k = slotMember_[j];
         const double N = table_.N[j], Nx = table_.dNdXi[j], Ny = table_.dNdEta[j];
@@ -1256,17 +1269,7 @@ void ShellForces::evaluate(Mode mode, ShellState& state, double dt, std::vector<
           }
         }
         if (direct) {
-          // Into the particle if this is its first block, else to the tail.
-          const int I = table_.particle[j];
-          if (firstBlock_[I] == blk) {
-            for (int r = 0; r < 3; ++r) {
-              F[3 * I + r] += out[r];
-              M[3 * I + r] += out[3 + r];
-            }
-          } else {
-            double* tl = &tail_[6 * static_cast<std::size_t>((*next)++)];
-            for (int r = 0; r < 6; ++r) tl[r] = out[r];
-          }
+          assemble(table_.particle[j], out);
         } else {
           double* o = slots + 6 * (j - b);
           for (int r = 0; r < 6; ++r) o[r] = out[r];
@@ -1334,19 +1337,7 @@ void ShellForces::evaluate(Mode mode, ShellState& state, double dt, std::vector<
       if (!linear) pointHourglass_[s] += sgWork;  // the stabilisation's work is hourglass work
       if (!reference && corners) {
         // Into the particles whose first block this is; the others' slots to the tail.
-        for (int j = b; j < e; ++j) {
-          const int I = table_.particle[j];
-          const double* in = slots + 6 * (j - b);
-          if (firstBlock_[I] == blk) {
-            for (int r = 0; r < 3; ++r) {
-              F[3 * I + r] += in[r];
-              M[3 * I + r] += in[3 + r];
-            }
-          } else {
-            double* tl = &tail_[6 * static_cast<std::size_t>((*next)++)];
-            for (int r = 0; r < 6; ++r) tl[r] = in[r];
-          }
-        }
+        for (int j = b; j < e; ++j) assemble(table_.particle[j], slots + 6 * (j - b));
       }
     }
   }  // pass

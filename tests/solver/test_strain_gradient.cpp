@@ -16,6 +16,7 @@
 #include "shiprk/results.hpp"
 #include "shiprk/solver.hpp"
 #include "solver/test_helpers.hpp"
+#include "solver/threads_and_restart.hpp"
 #include "strain_gradient.hpp"
 #include "stress_points.hpp"
 
@@ -239,79 +240,18 @@ TEST(StrainGradient, RigidRotationDoesNoWorkAndTheElasticWorkIsStored) {
 // same bits, and a run stopped at step 137 and continued from its checkpoint (step 100) gives the
 // bits of the uninterrupted one.
 TEST(StrainGradient, OneAndTwoThreadsAndRestartAreBitIdentical) {
-  namespace fs = std::filesystem;
-  Material mat = elasticSteel();
-  mat.yieldStress = 235e6;
-  mat.isotropicHardening = 250e6;
-  const ParticleModel model = makePlateModel(9, 9, 1.0, 1.0, 0.01, mat, 0.25, 5);
-  Scene sc;
-  sc.path = "test-scene";
-  sc.text = "strain-gradient test scene";
-  sc.hash = "0123456789abcdef";
+  const ParticleModel model = jitteredPlasticPlate();
+  Scene sc = plasticPlateScene("strain-gradient test scene");
   sc.solver.stabilisation = "strain_gradient";
-  BoundarySpec b;
-  b.type = "simply_supported";
-  b.region.set = "edges";
-  sc.boundaries.push_back(b);
-  sc.output.gauges.push_back({"centre", {0.5, 0.5, 0.0}});
-  LoadSpec p;
-  p.type = "pressure";
-  p.params.numbers["magnitude"] = 5e7;
-  sc.loads.push_back(p);
-  const double dt = 1.0e-6;
-  sc.solver.timeStep = dt;
-  sc.solver.endTime = 300 * dt;
-  sc.solver.checkpointSteps = 50;
-  sc.output.interval = 40 * dt;
-  sc.output.historyInterval = 7 * dt;
-  auto dir = [](const std::string& name) {
-    const fs::path d = fs::path(::testing::TempDir()) / ("shiprk_sg_" + name);
-    fs::remove_all(d);
-    fs::create_directories(d);
-    return d;
-  };
-  auto options = [](const fs::path& d, int threads) {
-    RunOptions o;
-    o.resultsPath = (d / "results.h5").string();
-    o.checkpointPath = (d / "checkpoint.h5").string();
-    o.threads = threads;
-    o.quiet = true;
-    return o;
-  };
-  const fs::path one = dir("one"), two = dir("two"), cut = dir("cut");
-  const RunInfo whole = runAnalysis(sc, model, options(one, 1));
-  EXPECT_EQ(whole.status, "complete");
-  runAnalysis(sc, model, options(two, 2));
-  RunOptions o = options(cut, 1);
-  o.stopAfterStep = 137;
-  runAnalysis(sc, model, o);
-  o.stopAfterStep = 0;
-  o.restart = true;
-  const RunInfo rest = runAnalysis(sc, model, o);
-  EXPECT_EQ(rest.restartedFrom, 137);
-  auto same = [](const std::vector<double>& a, const std::vector<double>& c) {
-    return a.size() == c.size() &&
-           (a.empty() || std::memcmp(a.data(), c.data(), a.size() * sizeof(double)) == 0);
-  };
-  ResultsReader r1((one / "results.h5").string());
+  const ThreadsAndRestart runs = runAtOneAndTwoThreadsAndRestarted(sc, model, "sg");
+  ResultsReader r1((runs.one / "results.h5").string());
   const Frame last = r1.frame(r1.numFrames() - 1);
   EXPECT_GT(*std::max_element(last.plasticStrainMax.begin(), last.plasticStrainMax.end()), 0.0);
   const History& h1 = r1.history();
   EXPECT_GT(h1.hourglassEnergy.back(), 0.0);  // the stabilisation works, reported as hourglass
   std::printf("internal %.4e J, stabilisation %.4e J, plastic %.4e J\n", h1.internalEnergy.back(),
               h1.hourglassEnergy.back(), h1.plasticDissipation.back());
-  for (const fs::path& other : {two, cut}) {
-    ResultsReader r2((other / "results.h5").string());
-    ASSERT_EQ(r1.numFrames(), r2.numFrames());
-    for (std::size_t i = 0; i < r1.numFrames(); ++i) {
-      EXPECT_TRUE(same(r1.frame(i).displacement, r2.frame(i).displacement)) << other << i;
-      EXPECT_TRUE(same(r1.frame(i).plasticStrainMax, r2.frame(i).plasticStrainMax)) << other;
-    }
-    const History& h2 = r2.history();
-    EXPECT_TRUE(same(h1.internalEnergy, h2.internalEnergy)) << other;
-    EXPECT_TRUE(same(h1.hourglassEnergy, h2.hourglassEnergy)) << other;
-    EXPECT_TRUE(same(h1.kineticEnergy, h2.kineticEnergy)) << other;
-  }
+  expectTheSameBits(runs);
 }
 
 }  // namespace
